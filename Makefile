@@ -1,0 +1,75 @@
+# weldsph: `make run` (main job on the embedded default) and `make test` (every test).
+# Everything installs into .venv; nothing outside the repository is touched.
+
+PYTHON   ?= python3
+VENV     := .venv
+PY       := $(VENV)/bin/python
+PIP      := $(PY) -m pip
+STAMP    := $(VENV)/.deps-stamp
+CUDA_PIN := nvidia-cuda-nvcc==13.0.88 nvidia-nvvm==13.0.88 nvidia-cuda-crt==13.0.88 \
+            nvidia-cuda-runtime==13.0.88 nvidia-cuda-cccl==13.0.85
+CUDA_TOP := $(VENV)/lib/python3*/site-packages/nvidia/cu13
+
+# The CUDA compiler: a system nvcc if there is one, else the one from PyPI once installed.
+SYSTEM_NVCC := $(shell command -v nvcc 2>/dev/null)
+PYPI_NVCC    = $(firstword $(wildcard $(CUDA_TOP)/bin/nvcc))
+NVCC         = $(if $(SYSTEM_NVCC),$(SYSTEM_NVCC),$(PYPI_NVCC))
+
+.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench validate clean help
+
+all: build
+
+help:
+	@echo "make run       build and start the main job (embedded default, 127.0.0.1)"
+	@echo "make test      install what is needed and run every test (compiles the CUDA backend too)"
+	@echo "make bench     benchmarks (BENCH_OUT=path.json)"
+	@echo "make validate  accuracy study under validation/out/"
+
+$(STAMP): server/pyproject.toml Makefile
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q "scikit-build-core>=0.10" "nanobind>=2.4" "cmake>=3.26" ninja
+	$(PIP) install -q -r server/requirements-dev.txt
+	touch $@
+
+venv: $(STAMP)
+
+# CUDA compiler, headers, CCCL and static runtime from PyPI, so that a machine without a GPU
+# (CI) still compiles the CUDA backend. Only needed where no system nvcc exists.
+cuda-toolchain: venv
+	@if [ -z "$(SYSTEM_NVCC)" ] && [ -z "$(PYPI_NVCC)" ]; then \
+	  echo "installing the CUDA compiler from PyPI"; $(PIP) install -q $(CUDA_PIN); fi
+
+# Builds (incrementally) and installs the package in editable mode. The CUDA backend is built
+# when a CUDA compiler is found; build-cuda requires it.
+build: venv
+	$(call skbuild,AUTO)
+
+build-cuda: cuda-toolchain
+	$(call skbuild,ON)
+
+define skbuild
+	CUDACXX="$(NVCC)" WELDSPH_CUDA=$(1) $(PIP) install -q --no-build-isolation --no-deps \
+	  -C build-dir=build/$(if $(NVCC),cuda,cpu) -e server
+endef
+
+run: build
+	$(PY) -m weldsph run
+
+test: build-cuda
+	$(MAKE) --no-print-directory test-py test-js
+
+test-py:
+	$(PY) -m pytest tests; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests"; exit 1; fi; exit $$rc
+
+test-js:
+	@if [ -f web/package.json ]; then cd web && npm ci --no-audit --no-fund -q && npm test; fi
+
+bench: build
+	$(PY) -m weldsph.bench
+
+validate: build
+	$(PY) -m weldsph.validation
+
+clean:
+	rm -rf build $(VENV)
