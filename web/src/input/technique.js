@@ -1,0 +1,131 @@
+// Welding technique figures as a welding instructor reads them, from the torch pose.
+//
+// Conventions (AWS A3.0 terms), all inputs in world metres:
+//   axis   unit vector along the torch, from the contact tip towards the work (wire direction)
+//   normal unit normal of the work surface (pointing out of the metal, towards the torch)
+//   weld   unit vector along the weld axis in the direction of travel
+// travel angle: angle between the torch axis and the surface normal, in the plane of the weld
+//   axis and the normal; positive = push (wire points ahead of the travel), negative = drag.
+// work angle: angle between the torch and the work surface, in the plane perpendicular to the
+//   weld axis; 90 deg = upright; below 90 the torch top leans towards the +side (weld x normal).
+// CTWD (contact-tip-to-work distance): distance from the contact tip along the axis to the
+//   surface; stick-out of the wire.
+import { cross, dot, length, normalize, scale, sub } from './vec3.js';
+
+const DEG = 180 / Math.PI;
+
+function orthonormalWeldFrame(normal, weld) {
+  const n = normalize(normal);
+  // the weld axis is projected into the surface plane so a slightly tilted estimate still works
+  const w = normalize(sub(weld, scale(n, dot(weld, n))));
+  const side = cross(w, n);
+  return { n, w, side };
+}
+
+export function travelAngleDeg(axis, normal, weld) {
+  const { n, w } = orthonormalWeldFrame(normal, weld);
+  const a = normalize(axis);
+  return Math.atan2(dot(a, w), -dot(a, n)) * DEG;
+}
+
+export function workAngleDeg(axis, normal, weld) {
+  const { n, side } = orthonormalWeldFrame(normal, weld);
+  const a = normalize(axis);
+  // tilt of the torch top (-a) towards +side, measured from the normal in the transverse plane
+  const tilt = Math.atan2(-dot(a, side), -dot(a, n)) * DEG;
+  return 90 - tilt;
+}
+
+/**
+ * Distance from the contact tip along the axis to the plane through surfacePoint with the
+ * given normal. Infinity when the torch points away from or parallel to the surface.
+ */
+export function ctwd(tip, axis, surfacePoint, normal) {
+  const n = normalize(normal);
+  const a = normalize(axis);
+  const denom = -dot(a, n);
+  const height = dot(sub(tip, surfacePoint), n);
+  if (denom <= 1e-6) return Infinity;
+  return height / denom;
+}
+
+/**
+ * Travel speed and direction from timestamped tip positions: a least-squares line fit over a
+ * time window (seconds), projected into the work surface. Robust to per-sample hand jitter,
+ * which finite differences amplify.
+ */
+export class TravelEstimator {
+  constructor({ window = 0.5, normal = [0, 1, 0], maxSamples = 240 } = {}) {
+    this.window = window;
+    this.normal = normalize(normal);
+    this.maxSamples = maxSamples;
+    this.samples = []; // {t, p}
+  }
+
+  add(t, p) {
+    const last = this.samples[this.samples.length - 1];
+    if (last && t <= last.t) return; // out of order or duplicate sample
+    this.samples.push({ t, p: p.slice() });
+    while (this.samples.length > this.maxSamples || t - this.samples[0].t > this.window) this.samples.shift();
+  }
+
+  /** Velocity in the surface plane (m/s), or null with fewer than 3 samples. */
+  velocity() {
+    const s = this.samples;
+    if (s.length < 3) return null;
+    const tm = s.reduce((acc, x) => acc + x.t, 0) / s.length;
+    let stt = 0;
+    const stp = [0, 0, 0];
+    for (const { t, p } of s) {
+      const dt = t - tm;
+      stt += dt * dt;
+      for (let k = 0; k < 3; k++) stp[k] += dt * p[k];
+    }
+    if (stt <= 0) return null;
+    const v = scale(stp, 1 / stt);
+    return sub(v, scale(this.normal, dot(v, this.normal)));
+  }
+
+  /** Travel speed in m/s (0 with too few samples). */
+  speed() {
+    const v = this.velocity();
+    return v ? length(v) : 0;
+  }
+
+  /** Unit travel direction, or the fallback when the torch is (almost) still. */
+  direction(fallback, minSpeed = 5e-4) {
+    const v = this.velocity();
+    if (!v || length(v) < minSpeed) return fallback;
+    return normalize(v);
+  }
+}
+
+/** All four figures at once, in the units a welder uses (mm/s, degrees, mm). */
+export function techniqueFigures({ tip, axis, surfacePoint, normal, weldAxis, estimator }) {
+  const weld = estimator ? estimator.direction(weldAxis) : weldAxis;
+  return {
+    travelSpeedMmS: estimator ? estimator.speed() * 1000 : 0,
+    workAngleDeg: workAngleDeg(axis, normal, weld),
+    travelAngleDeg: travelAngleDeg(axis, normal, weld),
+    ctwdMm: ctwd(tip, axis, surfacePoint, normal) * 1000,
+  };
+}
+
+/**
+ * The inverse: torch tip and axis for given figures over a surface point, used by the
+ * mouse/keyboard input (the cursor picks the point, wheel and keys set the figures).
+ */
+export function poseFromTechnique({ surfacePoint, normal, weldAxis, ctwdM, workAngle, travelAngle }) {
+  const { n, w, side } = orthonormalWeldFrame(normal, weldAxis);
+  const tanTravel = Math.tan(travelAngle / DEG);
+  const tanTilt = Math.tan((90 - workAngle) / DEG);
+  const up = normalize([
+    -tanTravel * w[0] + tanTilt * side[0] + n[0],
+    -tanTravel * w[1] + tanTilt * side[1] + n[1],
+    -tanTravel * w[2] + tanTilt * side[2] + n[2],
+  ]);
+  return {
+    tip: [surfacePoint[0] + up[0] * ctwdM, surfacePoint[1] + up[1] * ctwdM, surfacePoint[2] + up[2] * ctwdM],
+    axis: scale(up, -1),
+  };
+}

@@ -1,0 +1,89 @@
+// The screen-space metal renderer: a short chain of passes.
+//   scene (table, torch, background) -> sceneRT (colour + depth texture)
+//   static particles -> staticRT (only when the static layer or the view changed)
+//   staticRT + dynamic particles -> depthRT          SphereImpostorPass / LayerCopyPass
+//   particle thickness -> thicknessRT (half size)     SphereImpostorPass (additive)
+//   depthRT -> smoothed                               BilateralDepthPass (H+V, n iterations)
+//   smoothed -> normalRT                              NormalReconstructionPass
+//   everything -> screen                              MetalShadingPass
+import * as THREE from 'three';
+import { floatTarget, halfTarget } from './passes/render_targets.js';
+import { SphereImpostorPass } from './passes/SphereImpostorPass.js';
+import { LayerCopyPass } from './passes/LayerCopyPass.js';
+import { BilateralDepthPass } from './passes/BilateralDepthPass.js';
+import { NormalReconstructionPass } from './passes/NormalReconstructionPass.js';
+import { MetalShadingPass } from './passes/MetalShadingPass.js';
+
+export class FluidRenderer {
+  constructor(renderer, envCube) {
+    this.renderer = renderer;
+    this.impostors = new SphereImpostorPass();
+    this.layerCopy = new LayerCopyPass();
+    this.smoothing = new BilateralDepthPass();
+    this.normals = new NormalReconstructionPass();
+    this.shading = new MetalShadingPass(envCube);
+    this.width = 0;
+    this.height = 0;
+    this.lastStaticKey = null;
+    this.stats = { staticSplats: 0 };
+  }
+
+  setSize(w, h) {
+    if (w === this.width && h === this.height) return;
+    for (const rt of [this.sceneRT, this.staticRT, this.depthRT, this.smoothA, this.smoothB, this.normalRT, this.staticThickRT, this.thickRT]) rt?.dispose();
+    this.width = w; this.height = h;
+    const hw = Math.max(1, w >> 1), hh = Math.max(1, h >> 1);
+    this.sceneRT = halfTarget(w, h, { depthTexture: true });
+    this.staticRT = floatTarget(w, h, { depth: true });
+    this.depthRT = floatTarget(w, h, { depth: true });
+    this.smoothA = floatTarget(w, h);
+    this.smoothB = floatTarget(w, h);
+    this.normalRT = floatTarget(w, h);
+    this.staticThickRT = halfTarget(hw, hh);
+    this.thickRT = halfTarget(hw, hh);
+    this.lastStaticKey = null;
+  }
+
+  /**
+   * opts: {mode: 'metal'|'temperature', raw: bool, radius, lightDirWorld, arcPosWorld, arcColor,
+   * colormapRange}. `particles` is a ParticleBuffers.
+   */
+  render(scene, camera, particles, opts) {
+    const r = this.renderer;
+    const size = r.getDrawingBufferSize(new THREE.Vector2());
+    this.setSize(size.x, size.y);
+    camera.updateMatrixWorld();
+    const radius = opts.radius;
+    this.impostors.setView(camera, radius, this.height);
+    const projScale = this.impostors.uniforms.uProjScale.value;
+
+    r.setRenderTarget(this.sceneRT);
+    r.render(scene, camera);
+
+    const key = particles.uploadedStaticVersion + ':' + camera.matrixWorld.elements.join(',') + ':' +
+      camera.projectionMatrix.elements.join(',') + ':' + radius;
+    if (key !== this.lastStaticKey) {
+      this.impostors.renderDepth(r, particles.staticScene, camera, this.staticRT, true);
+      this.impostors.setView(camera, radius, this.height >> 1);
+      this.impostors.renderThickness(r, particles.staticScene, camera, this.staticThickRT, true);
+      this.impostors.setView(camera, radius, this.height);
+      this.lastStaticKey = key;
+      this.stats.staticSplats++;
+    }
+    this.layerCopy.copyWithDepth(r, this.staticRT, camera, this.depthRT);
+    this.impostors.renderDepth(r, particles.dynamicScene, camera, this.depthRT, false);
+    this.layerCopy.copy(r, this.staticThickRT, this.thickRT);
+    this.impostors.setView(camera, radius, this.height >> 1);
+    this.impostors.renderThickness(r, particles.dynamicScene, camera, this.thickRT, false);
+    this.impostors.setView(camera, radius, this.height);
+
+    this.smoothing.iterations = opts.raw ? 0 : (opts.smoothingIterations ?? 2);
+    const surface = this.smoothing.render(r, this.depthRT, this.smoothA, this.smoothB, radius, projScale);
+    this.normals.render(r, surface, camera, this.normalRT);
+    this.shading.render(r, {
+      scene: this.sceneRT, surface, normal: this.normalRT, thickness: this.thickRT, camera, radius,
+      lightDirWorld: opts.lightDirWorld, arcPosWorld: opts.arcPosWorld, arcColor: opts.arcColor,
+      mode: opts.mode, colormapRange: opts.colormapRange,
+    });
+  }
+}

@@ -1,0 +1,74 @@
+// The static part of the student's view: welding table, torch model, lights, and a procedural
+// environment (RoomEnvironment) used both as PMREM for the meshes and as a mip-mapped cube
+// map for the metal shading pass. Dimensions in metres.
+import * as THREE from 'three';
+import { RoomEnvironment } from 'three/addons/environments/RoomEnvironment.js';
+
+export function createEnvironment(renderer) {
+  const room = new RoomEnvironment();
+  const pmrem = new THREE.PMREMGenerator(renderer);
+  const pmremTex = pmrem.fromScene(room, 0.04).texture;
+  const cube = new THREE.WebGLCubeRenderTarget(128, {
+    type: THREE.HalfFloatType, generateMipmaps: true, minFilter: THREE.LinearMipmapLinearFilter,
+  });
+  const cubeCamera = new THREE.CubeCamera(0.1, 100, cube);
+  cubeCamera.update(renderer, room);
+  pmrem.dispose();
+  return { pmremTex, cube };
+}
+
+/** Torch: contact tip at the local origin, axis along local -y (pointing at the work). */
+export function createTorch() {
+  const torch = new THREE.Group();
+  torch.name = 'torch';
+  const copper = new THREE.MeshStandardMaterial({ color: 0xd08a4a, metalness: 1, roughness: 0.35 });
+  const brass = new THREE.MeshStandardMaterial({ color: 0xc9a94f, metalness: 1, roughness: 0.3 });
+  const black = new THREE.MeshStandardMaterial({ color: 0x1a1a1a, metalness: 0, roughness: 0.6 });
+  const wireMat = new THREE.MeshStandardMaterial({ color: 0xb8aa90, metalness: 1, roughness: 0.4 });
+  const add = (geo, mat, y) => { const m = new THREE.Mesh(geo, mat); m.position.y = y; torch.add(m); return m; };
+  add(new THREE.CylinderGeometry(0.0035, 0.0045, 0.006, 24), copper, 0.003); // contact tip
+  add(new THREE.CylinderGeometry(0.008, 0.0065, 0.022, 32, 1, true), copper, 0.011).material.side = THREE.DoubleSide; // nozzle
+  add(new THREE.CylinderGeometry(0.0085, 0.0085, 0.012, 32), brass, 0.028);
+  const neck = add(new THREE.CylinderGeometry(0.006, 0.006, 0.06, 16), black, 0.06);
+  neck.rotation.z = 0.35; neck.position.x = -0.01;
+  const handle = add(new THREE.CylinderGeometry(0.012, 0.011, 0.1, 24), black, 0.125);
+  handle.rotation.z = 0.35; handle.position.x = -0.032;
+  const wire = new THREE.Mesh(new THREE.CylinderGeometry(0.0006, 0.0006, 1, 8), wireMat);
+  wire.name = 'wire';
+  torch.add(wire);
+  torch.userData.setStickout = (m) => { wire.scale.y = Math.max(m, 1e-4); wire.position.y = -m / 2; };
+  torch.userData.setStickout(0.001);
+  return torch;
+}
+
+/** Aligns the torch so its local -y is `axis` and its contact tip sits at `tip` (arrays, m). */
+export function placeTorch(torch, tip, axis) {
+  torch.position.set(tip[0], tip[1], tip[2]);
+  const down = new THREE.Vector3(0, -1, 0);
+  torch.quaternion.setFromUnitVectors(down, new THREE.Vector3(axis[0], axis[1], axis[2]).normalize());
+}
+
+export function createWorkshop(box) {
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0x202428);
+  const lo = box.lo, hi = box.hi;
+  const cx = (lo[0] + hi[0]) / 2, cz = (lo[2] + hi[2]) / 2;
+  const span = Math.max(hi[0] - lo[0], hi[2] - lo[2], 0.05);
+  const table = new THREE.Mesh(
+    new THREE.BoxGeometry(span * 4, 0.02, span * 3),
+    new THREE.MeshStandardMaterial({ color: 0x3a3d40, metalness: 0.6, roughness: 0.7 }),
+  );
+  table.name = 'table';
+  table.position.set(cx, lo[1] - 0.01, cz);
+  scene.add(table);
+  const key = new THREE.DirectionalLight(0xffffff, 2.0);
+  key.position.set(cx + span, lo[1] + 2 * span, cz + span);
+  scene.add(key);
+  scene.add(new THREE.HemisphereLight(0xbfd4ff, 0x202020, 0.4));
+  const arcLight = new THREE.PointLight(0xbfd8ff, 0, span * 3, 2);
+  arcLight.name = 'arc-light';
+  scene.add(arcLight);
+  const torch = createTorch();
+  scene.add(torch);
+  return { scene, table, torch, keyLight: key, arcLight };
+}
