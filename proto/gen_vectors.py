@@ -1,0 +1,339 @@
+#!/usr/bin/env python3
+"""Generate proto/vectors/*.json, the test vectors both codecs check byte for byte.
+
+    .venv/bin/python proto/gen_vectors.py
+
+Deterministic: the same inputs and the same code give the same files (zstd/deflate bodies may
+differ between compressor library versions; tests compare those after decompression).
+messages.json  valid messages: value (what encode_message takes / decode_message returns) and hex
+invalid.json   bytes that must be refused, with the expected error code (and limit/direction used)
+snapshots.json snapshot streams (inputs, exact bytes, decoded table after each frame) and invalid
+               snapshot cases (frames applied first, then the frame that must fail, and its code)
+Binary values appear in JSON as {"$bin": "<hex>"}.
+"""
+from __future__ import annotations
+
+import json
+import struct
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "server"))
+
+import msgpack  # noqa: E402
+import numpy as np  # noqa: E402
+
+from weldsph.protocol import ProtocolError, SnapshotDecoder, SnapshotEncoder, decode_message, encode_message  # noqa: E402
+from weldsph.protocol.messages import SNAPSHOT_MAX_BYTES  # noqa: E402
+
+OUT = ROOT / "proto" / "vectors"
+
+
+def jsonable(x):
+    if isinstance(x, bytes):
+        return {"$bin": x.hex()}
+    if isinstance(x, dict):
+        return {k: jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    return x
+
+
+PARAMS = {"process": "gmaw", "current": 180.0, "voltage": 22.5, "efficiency": 0.8, "wire_feed": 0.1,
+          "wire_diameter": 0.0009, "travel_speed": 0.005}
+
+VALID = [
+    ("hello_student", {"t": "hello", "role": "student", "session": "s-0001", "token": "tok_abc",
+                       "client": "weldsph-web/0.1"}),
+    ("hello_observer_minimal", {"t": "hello", "role": "observer", "session": "s-0001"}),
+    ("welcome", {"t": "welcome", "role": "student", "session": "s-0001", "box_lo": [-0.15, -0.15, 0.0],
+                 "box_hi": [0.15, 0.15, 0.3], "capacity": 250000, "spacing": 0.001, "snapshot_hz": 30.0,
+                 "scenario": "bars", "materials": ["mild_steel", "filler_er70s6"], "server": "weldsph/0.1"}),
+    ("pose_mouse", {"t": "pose", "seq": 1, "t_client": 12.5, "tip": [0.01, -0.0, 0.012],
+                    "axis": [0.0, 0.0, -1.0], "arc": True, "source": "mouse"}),
+    ("pose_leap_angles", {"t": "pose", "seq": 70000, "t_client": 1234.567891, "tip": [0.1, 0.2, 0.3],
+                          "axis": [0.6, 0.0, -0.8], "arc": False, "work_angle": 1.5707963267948966,
+                          "travel_angle": -0.2617993877991494, "source": "leap"}),
+    ("pose_int_time", {"t": "pose", "seq": 4294967295, "t_client": 3, "tip": [0, 0, 0], "axis": [1, 0, 0],
+                       "arc": True, "source": "mouse"}),
+    ("control_pause", {"t": "control", "seq": 2, "op": "pause"}),
+    ("control_resume", {"t": "control", "seq": 3, "op": "resume"}),
+    ("control_reset", {"t": "control", "seq": 4, "op": "reset"}),
+    ("control_request_key", {"t": "control", "seq": 5, "op": "request_key"}),
+    ("control_set_params", {"t": "control", "seq": 6, "op": "set_params", "params": PARAMS}),
+    ("control_set_current", {"t": "control", "seq": 300, "op": "set_params", "params": {"current": 150}}),
+    ("state", {"t": "state", "session": "s-0001", "status": "paused", "params": PARAMS, "sim_time": 4.25,
+               "ref_seq": 2}),
+    ("state_minimal", {"t": "state", "session": "s-0001", "status": "running"}),
+    ("metrics", {"t": "metrics", "sim_time": 10.0, "rtf": 0.93, "step_time": 0.00042, "dt": 1.5e-05,
+                 "particles": 200000, "pool_particles": 1834, "pool_volume": 1.834e-06,
+                 "max_temperature": 2712.4, "torch_latency": 0.021, "frame": 300}),
+    ("metrics_minimal", {"t": "metrics", "sim_time": 0.0, "rtf": 0.0, "step_time": 0.0, "particles": 0,
+                         "pool_particles": 0}),
+    ("error", {"t": "error", "code": "bad_field", "message": "pose.tip[0]: not finite (nan)", "ref_t": "pose",
+               "ref_seq": 17}),
+    ("error_minimal", {"t": "error", "code": "need_key", "message": "delta before key frame"}),
+    ("error_utf8", {"t": "error", "code": "forbidden", "message": "Beobachter dürfen nicht schweißen ✋"}),
+    ("ping", {"t": "ping", "seq": 9, "t_client": 100.25}),
+    ("pong", {"t": "pong", "seq": 9, "t_client": 100.25, "t_server": 1765500000.125}),
+]
+
+
+def pack(obj) -> bytes:
+    return msgpack.packb(obj, use_bin_type=True)
+
+
+POSE = {"v": 1, "t": "pose", "seq": 7, "t_client": 1.0, "tip": [0.0, 0.0, 0.01], "axis": [0.0, 0.0, -1.0],
+        "arc": True, "source": "mouse"}
+
+
+def pose(**kw):
+    d = dict(POSE)
+    for k, v in kw.items():
+        if v is None:
+            d.pop(k, None)
+        else:
+            d[k] = v
+    return pack(d)
+
+
+def invalid_cases() -> list[dict]:
+    good = pack(POSE)
+    deep = b"\x91" * 20 + b"\x00"
+    cases = [
+        ("empty", b"", "truncated"),
+        ("truncated_pose", good[:-5], "truncated"),
+        ("truncated_header_only", b"\x88", "truncated"),
+        ("truncated_str", b"\x82\xa1v\x01\xa1t\xa4po", "truncated"),
+        ("garbage_c1", b"\xc1\xff\xfe\x00", "malformed"),
+        ("garbage_text", b"GET / HTTP/1.1\r\n", "malformed"),
+        ("not_a_map_array", pack([1, 2, 3]), "malformed"),
+        ("not_a_map_int", b"\x05", "malformed"),
+        ("trailing_byte", good + b"\x00", "malformed"),
+        ("int_map_key", pack({1: 2, "v": 1, "t": "ping"}), "malformed"),
+        ("ext_value", b"\x83\xa1v\x01\xa1t\xa4ping\xa3seq\xd4\x01\x00", "malformed"),
+        ("timestamp_ext", b"\x83\xa1v\x01\xa1t\xa4ping\xa3seq\xd6\xff\x00\x00\x00\x01", "malformed"),
+        ("invalid_utf8", b"\x82\xa1v\x01\xa1t\xa2\xff\xfe", "malformed"),
+        ("too_deep", b"\x83\xa1v\x01\xa1t\xa4ping\xa3seq" + deep, "malformed"),
+        ("version_2", pose(v=2), "bad_version"),
+        ("version_0", pose(v=0), "bad_version"),
+        ("version_missing", pose(v=None), "bad_version"),
+        ("version_string", pose(v="1"), "bad_version"),
+        ("type_unknown", pack({"v": 1, "t": "teleport"}), "bad_type"),
+        ("type_missing", pack({"v": 1, "seq": 1}), "bad_type"),
+        ("type_not_string", pack({"v": 1, "t": 3}), "bad_type"),
+        ("tip_nan", pose(tip=[float("nan"), 0.0, 0.0]), "bad_field"),
+        ("t_client_inf", pose(t_client=float("inf")), "bad_field"),
+        ("t_client_negative", pose(t_client=-1.0), "bad_field"),
+        ("axis_not_unit", pose(axis=[0.0, 0.0, -2.0]), "bad_field"),
+        ("tip_two_components", pose(tip=[0.0, 0.0]), "bad_field"),
+        ("tip_string_component", pose(tip=[0.0, "x", 0.0]), "bad_field"),
+        ("seq_negative", pose(seq=-1), "bad_field"),
+        ("seq_string", pose(seq="7"), "bad_field"),
+        ("seq_fraction", pose(seq=1.5), "bad_field"),
+        ("seq_bool", pose(seq=True), "bad_field"),
+        ("seq_over_uint32", pose(seq=2**32), "bad_field"),
+        ("seq_uint64_huge", pose(seq=2**63 + 5), "bad_field"),
+        ("arc_missing", pose(arc=None), "bad_field"),
+        ("arc_int", pose(arc=1), "bad_field"),
+        ("source_unknown", pose(source="joystick"), "bad_field"),
+        ("set_params_without_params", pack({"v": 1, "t": "control", "seq": 1, "op": "set_params"}), "bad_field"),
+        ("set_params_empty", pack({"v": 1, "t": "control", "seq": 1, "op": "set_params", "params": {}}), "bad_field"),
+        ("current_out_of_range", pack({"v": 1, "t": "control", "seq": 1, "op": "set_params",
+                                       "params": {"current": 5000.0}}), "bad_field"),
+        ("params_not_map", pack({"v": 1, "t": "control", "seq": 1, "op": "set_params", "params": [1]}), "bad_field"),
+        ("op_unknown", pack({"v": 1, "t": "control", "seq": 1, "op": "explode"}), "bad_field"),
+        ("session_too_long", pack({"v": 1, "t": "hello", "role": "student", "session": "s" * 65}), "bad_field"),
+        ("role_unknown", pack({"v": 1, "t": "hello", "role": "admin", "session": "s1"}), "bad_field"),
+        ("error_code_unknown", pack({"v": 1, "t": "error", "code": "oops", "message": "x"}), "bad_field"),
+        ("snap_key_without_box", pack({"v": 1, "t": "snap", "key": True, "frame": 0, "sim_time": 0.0, "n": 0,
+                                       "codec": "raw", "raw_size": 0, "body": b""}), "bad_field"),
+        ("snap_delta_without_base", pack({"v": 1, "t": "snap", "key": False, "frame": 1, "sim_time": 0.0, "n": 0,
+                                          "n_rem": 0, "n_upd": 0, "n_add": 0, "codec": "raw", "raw_size": 0,
+                                          "body": b""}), "bad_field"),
+        ("snap_box_inverted", pack({"v": 1, "t": "snap", "key": True, "frame": 0, "sim_time": 0.0, "n": 0,
+                                    "box_lo": [0.0, 0.0, 0.0], "box_hi": [0.3, -0.3, 0.3], "codec": "raw",
+                                    "raw_size": 0, "body": b""}), "bad_field"),
+        ("snap_body_str", pack({"v": 1, "t": "snap", "key": True, "frame": 0, "sim_time": 0.0, "n": 0,
+                                "box_lo": [0.0, 0.0, 0.0], "box_hi": [0.3, 0.3, 0.3], "codec": "raw",
+                                "raw_size": 0, "body": "abc"}), "bad_field"),
+    ]
+    out = [{"name": n, "hex": b.hex(), "code": c} for n, b, c in cases]
+    # one byte over the default client limit: "pad" zero bytes follow the hex (keeps the file small)
+    big = pack({"v": 1, "t": "ping", "pad": b"\x00" * 65536})
+    out.append({"name": "oversized", "hex": big[:16].hex(), "pad": len(big) - 16, "code": "too_large"})
+    # direction: a server-only message arriving from a client
+    out.append({"name": "welcome_from_client", "hex": encode_message(dict(VALID[2][1])).hex(),
+                "code": "bad_type", "direction": "c2s"})
+    out.append({"name": "pose_to_client", "hex": good.hex(), "code": "bad_type", "direction": "s2c"})
+    # a smaller configured limit
+    out.append({"name": "over_custom_limit", "hex": good.hex(), "code": "too_large", "max_bytes": 32})
+    for case in out:  # the generator checks its own expectations
+        try:
+            kw = {k: case[k] for k in ("max_bytes", "direction") if k in case}
+            decode_message(bytes.fromhex(case["hex"]) + b"\x00" * case.get("pad", 0), **kw)
+        except ProtocolError as e:
+            assert e.code == case["code"], (case["name"], e.code, e)
+        else:
+            raise AssertionError(f"{case['name']} was accepted")
+    return out
+
+
+# ---------------------------------------------------------------- snapshot streams
+
+BOX_LO, BOX_HI = [-0.15, -0.15, 0.0], [0.15, 0.15, 0.3]
+
+
+def stream_inputs() -> list[dict]:
+    """A small plate (12 particles) heated, stirred, melted, with particles removed and added."""
+    rng = np.random.default_rng(42)
+    ids = list(range(0, 24, 2))                     # sparse ids 0, 2, ..., 22
+    pos = [[round(-0.01 + 0.002 * (i % 4), 6), round(0.001 * (i // 4), 6), 0.01] for i in range(12)]
+    temp = [293.15] * 12
+    phase = [0] * 12
+    mat = [0] * 12
+    frames = [dict(ids=ids, positions=pos, temperature=temp, phase=phase, material=mat, sim_time=0.0, frame=0)]
+    # 1: two particles heat strongly (one melts and moves), one warms below the threshold
+    p1 = [list(p) for p in pos]
+    t1 = list(temp)
+    ph1 = list(phase)
+    t1[5], t1[6], t1[7] = 1900.0, 1760.0, 296.0
+    ph1[5], ph1[6] = 2, 1
+    p1[5] = [round(p1[5][0] + 0.0003, 6), round(p1[5][1] - 0.0002, 6), round(p1[5][2] + 0.0001, 6)]
+    frames.append(dict(ids=ids, positions=p1, temperature=t1, phase=ph1, material=mat, sim_time=0.0333, frame=1))
+    # 2: particle 0 and 22 removed (left the box), filler 100 and 101 added hot and liquid
+    keep = [i for i in range(12) if ids[i] not in (0, 22)]
+    ids2 = [ids[i] for i in keep] + [100, 101]
+    p2 = [p1[i] for i in keep] + [[0.0, 0.001, 0.012], [0.0005, 0.001, 0.0125]]
+    t2 = [t1[i] for i in keep] + [2100.0, 2050.5]
+    ph2 = [ph1[i] for i in keep] + [2, 2]
+    m2 = [mat[i] for i in keep] + [1, 1]
+    frames.append(dict(ids=ids2, positions=p2, temperature=t2, phase=ph2, material=m2, sim_time=0.0667, frame=2))
+    # 3: nothing changes beyond the threshold except particle 10 cools and solidifies
+    p3 = [list(p) for p in p2]
+    t3 = list(t2)
+    ph3 = list(ph2)
+    i10 = ids2.index(10)
+    t3[i10], ph3[i10] = 1700.0, 0
+    t3[0] += 1.0  # below the 5 K threshold: not sent
+    frames.append(dict(ids=ids2, positions=p3, temperature=t3, phase=ph3, material=m2, sim_time=0.1, frame=3))
+    # 4: a particle outside the box (clamped), a jump larger than half the box (wrapping delta)
+    p4 = [list(p) for p in p3]
+    p4[1] = [0.2, -0.2, 0.35]
+    p4[2] = [0.149, 0.149, 0.299]
+    t4 = list(t3)
+    t4[3] = 7000.0  # above the temperature range: clamped to 6553.5 K
+    frames.append(dict(ids=ids2, positions=p4, temperature=t4, phase=ph3, material=m2, sim_time=0.125, frame=4))
+    # 5: forced key frame (late joiner / key interval)
+    frames.append(dict(ids=ids2, positions=p4, temperature=t4, phase=ph3, material=m2, sim_time=0.15, frame=5,
+                       key=True))
+    return frames
+
+
+def table_json(dec: SnapshotDecoder, snap) -> dict:
+    q = dec.quantized
+    return {"frame": snap.frame, "key": snap.key, "sim_time": snap.sim_time, "ids": q["ids"].tolist(),
+            "q": q["q"].tolist(), "tq": q["tq"].tolist(), "phase": q["phase"].tolist(),
+            "material": q["material"].tolist(), "positions": [float(x) for x in snap.positions.ravel()],
+            "temperature": [float(x) for x in snap.temperature]}
+
+
+def make_stream(codec: str) -> dict:
+    params = {"box_lo": BOX_LO, "box_hi": BOX_HI, "codec": codec, "temperature_threshold": 5.0,
+              "key_interval": 0, "key_fraction": 1.0}
+    enc = SnapshotEncoder(BOX_LO, BOX_HI, codec=codec, temperature_threshold=5.0, key_interval=0, key_fraction=1.0)
+    dec = SnapshotDecoder()
+    frames = []
+    for f in stream_inputs():
+        blob = enc.encode(np.array(f["ids"]), np.array(f["positions"]), np.array(f["temperature"]),
+                          np.array(f["phase"]), np.array(f["material"]), f["sim_time"], f["frame"],
+                          key=f.get("key", False))
+        snap = dec.apply(blob)
+        frames.append({"input": f, "hex": blob.hex(), "expect": table_json(dec, snap),
+                       "header": jsonable({k: v for k, v in decode_message(blob, max_bytes=SNAPSHOT_MAX_BYTES)
+                                           .fields.items() if k != "body"}),
+                       "changed": None if snap.changed is None else snap.changed.tolist()})
+    late = enc.key_frame()
+    return {"codec": codec, "encoder": params, "frames": frames, "late_joiner_key": late.hex()}
+
+
+def snapshot_invalid(raw_stream: dict) -> list[dict]:
+    f = raw_stream["frames"]
+    key0, d1, d2 = f[0]["hex"], f[1]["hex"], f[2]["hex"]
+
+    def snap(**fields) -> str:
+        base = {"v": 1, "t": "snap", "key": False, "frame": 1, "base": 0, "sim_time": 0.0, "n": 12,
+                "n_rem": 0, "n_upd": 1, "n_add": 0, "codec": "raw", "raw_size": 13, "body": b"\x00" * 13}
+        base.update(fields)
+        return pack(base).hex()
+
+    ids_planes = lambda ids: bytes(np.array(ids, ">u4").view(np.uint8).reshape(-1, 4).T.ravel())  # noqa: E731
+    cases = [
+        ("delta_before_key", [], d1, "need_key"),
+        ("delta_skips_a_frame", [key0], d2, "need_key"),
+        ("delta_applied_twice", [key0, d1], d1, "need_key"),
+        ("raw_size_mismatch", [key0], snap(raw_size=12, body=b"\x00" * 12), "bad_snapshot"),
+        ("zstd_garbage", [key0], snap(codec="zstd", body=b"\x28\xb5\x2f\xfd garbage!"), "bad_snapshot"),
+        ("deflate_garbage", [key0], snap(codec="deflate", body=b"\x78\x9c\xff\xff\xff"), "bad_snapshot"),
+        ("zstd_too_long", [key0], snap(codec="zstd", body=__import__("zstandard").ZstdCompressor().compress(b"\x00" * 40)),
+         "bad_snapshot"),
+        ("update_unknown_id", [key0], snap(body=ids_planes([5]) + b"\x00" * 9), "bad_snapshot"),
+        ("update_ids_not_increasing", [key0], snap(n_upd=2, raw_size=26, body=ids_planes([4, 0]) + b"\x00" * 18),
+         "bad_snapshot"),
+        ("remove_unknown_id", [key0], snap(n=11, n_rem=1, n_upd=0, raw_size=4, body=ids_planes([3])), "bad_snapshot"),
+        ("count_mismatch", [key0], snap(n=13, n_upd=0, raw_size=0, body=b""), "bad_snapshot"),
+        ("phase_code_3", [key0], snap(body=ids_planes([4]) + b"\x00" * 8 + b"\x03"), "bad_snapshot"),
+        ("add_existing_id", [key0], snap(n=13, n_upd=0, n_add=1, raw_size=15, body=ids_planes([4]) + b"\x00" * 11),
+         "bad_snapshot"),
+        ("key_body_short", [], pack({"v": 1, "t": "snap", "key": True, "frame": 0, "sim_time": 0.0, "n": 2,
+                                     "box_lo": BOX_LO, "box_hi": BOX_HI, "codec": "raw", "raw_size": 28,
+                                     "body": b"\x00" * 20}).hex(), "bad_snapshot"),
+        ("key_ids_not_increasing", [], pack({"v": 1, "t": "snap", "key": True, "frame": 0, "sim_time": 0.0, "n": 2,
+                                             "box_lo": BOX_LO, "box_hi": BOX_HI, "codec": "raw", "raw_size": 28,
+                                             "body": ids_planes([3, 0]) + b"\x00" * 20}).hex(), "bad_snapshot"),
+        ("not_a_snapshot", [], encode_message({"t": "ping", "seq": 1, "t_client": 0.0}).hex(), "bad_type"),
+    ]
+    out = []
+    for name, setup, frame, code in cases:
+        dec = SnapshotDecoder()
+        for s in setup:
+            dec.apply(bytes.fromhex(s))
+        before = None if not dec.has_key else dec.quantized["ids"].tolist()
+        try:
+            dec.apply(bytes.fromhex(frame))
+        except ProtocolError as e:
+            assert e.code == code, (name, e.code, e)
+        else:
+            raise AssertionError(f"snapshot case {name} was accepted")
+        if before is not None:
+            assert dec.quantized["ids"].tolist() == before, name  # the table is untouched
+        out.append({"name": name, "setup": setup, "hex": frame, "code": code})
+    return out
+
+
+def main() -> int:
+    OUT.mkdir(parents=True, exist_ok=True)
+    valid = []
+    for name, value in VALID:
+        b = encode_message(value)
+        decoded = decode_message(b, max_bytes=SNAPSHOT_MAX_BYTES).to_dict()
+        valid.append({"name": name, "type": value["t"], "value": jsonable(decoded), "hex": b.hex()})
+    streams = [make_stream(c) for c in ("raw", "zstd", "deflate")]
+    for s in streams[1:]:  # compression must not change what is decoded
+        assert [f["expect"] for f in s["frames"]] == [f["expect"] for f in streams[0]["frames"]]
+    files = {
+        "messages.json": {"doc": "valid messages: value <-> exact msgpack bytes", "vectors": valid},
+        "invalid.json": {"doc": "bytes decode_message must refuse, with the error code", "vectors": invalid_cases()},
+        "snapshots.json": {"doc": "snapshot streams and invalid snapshot frames (see proto/README.md)",
+                           "box_lo": BOX_LO, "box_hi": BOX_HI, "streams": streams,
+                           "invalid": snapshot_invalid(streams[0])},
+    }
+    for name, content in files.items():
+        (OUT / name).write_text(json.dumps(content, indent=1, ensure_ascii=False) + "\n")
+        print(f"wrote proto/vectors/{name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

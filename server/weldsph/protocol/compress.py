@@ -1,0 +1,55 @@
+"""The general-purpose compressors of the snapshot body: zstd (default), deflate (zlib), raw."""
+from __future__ import annotations
+
+import zlib
+
+import zstandard
+
+from .errors import ProtocolError
+
+CODECS = ("zstd", "deflate", "raw")
+DEFAULT_LEVELS = {"zstd": 3, "deflate": 6, "raw": 0}
+
+_zstd_compressors: dict[int, zstandard.ZstdCompressor] = {}
+_zstd_decompressor = zstandard.ZstdDecompressor()
+
+
+def compress(data: bytes, codec: str, level: int | None = None) -> bytes:
+    if level is None:
+        level = DEFAULT_LEVELS[codec]
+    if codec == "zstd":
+        c = _zstd_compressors.get(level)
+        if c is None:
+            c = _zstd_compressors[level] = zstandard.ZstdCompressor(level=level, write_content_size=True)
+        return c.compress(data)
+    if codec == "deflate":
+        return zlib.compress(data, level)
+    if codec == "raw":
+        return bytes(data)
+    raise ValueError(f"unknown codec {codec!r} (one of {', '.join(CODECS)})")
+
+
+def decompress(data: bytes, codec: str, raw_size: int) -> bytes:
+    """Decompress exactly raw_size bytes; anything else (corrupt data, a bomb) is bad_snapshot."""
+    try:
+        if codec == "zstd":
+            declared = zstandard.frame_content_size(data)
+            if declared not in (-1, raw_size):
+                raise ProtocolError("bad_snapshot", f"zstd frame declares {declared} bytes, header says {raw_size}")
+            out = _zstd_decompressor.decompress(data, max_output_size=raw_size)
+        elif codec == "deflate":
+            d = zlib.decompressobj()
+            out = d.decompress(data, raw_size + 1)
+            if not d.eof or d.unconsumed_tail:
+                raise ProtocolError("bad_snapshot", "deflate body longer than raw_size or incomplete")
+        elif codec == "raw":
+            out = bytes(data)
+        else:
+            raise ProtocolError("bad_snapshot", f"unknown codec {codec!r}")
+    except ProtocolError:
+        raise
+    except Exception as e:  # zstd.ZstdError, zlib.error: corrupt body
+        raise ProtocolError("bad_snapshot", f"{codec} body does not decompress ({type(e).__name__}: {e})") from None
+    if len(out) != raw_size:
+        raise ProtocolError("bad_snapshot", f"body decompresses to {len(out)} bytes, header says {raw_size}")
+    return out

@@ -1,0 +1,457 @@
+"""Snapshot codec: quantised particle state as key frames and delta frames (proto/README.md).
+
+The encoder keeps exactly the state its receivers hold (the last values it sent, quantised), so a
+delta carries only what a receiver does not know yet: particles whose quantised position or phase
+changed, or whose temperature drifted more than a threshold from the last value sent. Static solid
+particles therefore cost nothing after the key frame.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import planes
+from .compress import compress, decompress
+from .errors import ProtocolError
+from .messages import SNAPSHOT_MAX_BYTES, decode_message, encode_message, Message
+from .schema_data import SCHEMA
+
+_SNAP = SCHEMA["snapshot"]
+POSITION_LEVELS: int = _SNAP["position_levels"]          # 65535 steps across the box
+TEMPERATURE_STEP: float = _SNAP["temperature_step_K"]     # K per unit
+PHASE_SOLID, PHASE_MUSHY, PHASE_LIQUID = (_SNAP["phase"][k] for k in ("solid", "mushy", "liquid"))
+MAX_PARTICLES: int = SCHEMA["limits"]["snapshot_max_particles"]
+KEY_BYTES_PER_PARTICLE = 4 + 6 + 2 + 1 + 1          # id, x y z, temperature, phase, material
+UPDATE_BYTES_PER_PARTICLE = 4 + 6 + 2 + 1           # material never changes in an update
+REMOVED_BYTES_PER_PARTICLE = 4
+
+
+# ---------------------------------------------------------------- quantisation (the wire's units)
+
+def _box(lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    lo = np.asarray(lo, dtype=np.float64).reshape(3)
+    hi = np.asarray(hi, dtype=np.float64).reshape(3)
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
+        raise ValueError(f"scene box must be finite with hi > lo on every axis, got {lo} .. {hi}")
+    return lo, hi
+
+
+def quantize_positions(positions, box_lo, box_hi) -> np.ndarray:
+    """(N, 3) metres -> (N, 3) uint16: q = round((p - lo) / (hi - lo) * 65535), clamped to the box."""
+    lo, hi = _box(box_lo, box_hi)
+    p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    if not np.all(np.isfinite(p)):
+        raise ValueError("positions contain non-finite values")
+    q = np.rint((p - lo) * (POSITION_LEVELS / (hi - lo)))
+    return np.clip(q, 0, POSITION_LEVELS).astype(np.uint16)
+
+
+def dequantize_positions(q: np.ndarray, box_lo, box_hi) -> np.ndarray:
+    lo, hi = _box(box_lo, box_hi)
+    return (lo + q.astype(np.float64) * ((hi - lo) / POSITION_LEVELS)).astype(np.float32)
+
+
+def position_error_bound(box_lo, box_hi) -> np.ndarray:
+    """Largest quantisation error per axis in metres (half a step; float32 output adds < 1e-7 m)."""
+    lo, hi = _box(box_lo, box_hi)
+    return (hi - lo) / POSITION_LEVELS / 2
+
+
+def quantize_temperature(temperature) -> np.ndarray:
+    """K -> uint16 in steps of 0.1 K (0 .. 6553.5 K, clamped)."""
+    t = np.asarray(temperature, dtype=np.float64).reshape(-1)
+    if not np.all(np.isfinite(t)):
+        raise ValueError("temperature contains non-finite values")
+    return np.clip(np.rint(t / TEMPERATURE_STEP), 0, 65535).astype(np.uint16)
+
+
+def dequantize_temperature(q: np.ndarray) -> np.ndarray:
+    return (q.astype(np.float32) * np.float32(TEMPERATURE_STEP)).astype(np.float32)
+
+
+def phase_code(phase) -> np.ndarray:
+    """Phase as sent: integer input is the code (0 solid, 1 mushy, 2 liquid); float input is the
+    liquid fraction (<= 0 solid, >= 1 liquid, mushy between)."""
+    a = np.asarray(phase).reshape(-1)
+    if np.issubdtype(a.dtype, np.floating):
+        if not np.all(np.isfinite(a)):
+            raise ValueError("liquid fraction contains non-finite values")
+        return np.where(a <= 0, PHASE_SOLID, np.where(a >= 1, PHASE_LIQUID, PHASE_MUSHY)).astype(np.uint8)
+    if a.size and (a.min() < 0 or a.max() > PHASE_LIQUID):
+        raise ValueError(f"phase codes must be 0 (solid), 1 (mushy) or 2 (liquid), got {a.min()}..{a.max()}")
+    return a.astype(np.uint8)
+
+
+# ---------------------------------------------------------------- the particle table both ends hold
+
+@dataclass
+class _Table:
+    """Quantised state of the particles, sorted by id."""
+    ids: np.ndarray        # uint32, strictly increasing
+    q: np.ndarray          # (N, 3) uint16 positions
+    tq: np.ndarray         # uint16 temperature, 0.1 K
+    phase: np.ndarray      # uint8
+    material: np.ndarray   # uint8
+
+    @property
+    def n(self) -> int:
+        return int(self.ids.size)
+
+
+def _key_body(t: _Table) -> bytes:
+    return b"".join((
+        planes.u32_planes(planes.delta_ids(t.ids)),
+        planes.u16_planes(planes.delta16(t.q[:, 0])),
+        planes.u16_planes(planes.delta16(t.q[:, 1])),
+        planes.u16_planes(planes.delta16(t.q[:, 2])),
+        planes.u16_planes(planes.delta16(t.tq)),
+        t.phase.tobytes(),
+        t.material.tobytes(),
+    ))
+
+
+def _read_key_section(buf: memoryview, off: int, n: int) -> tuple[_Table, int]:
+    ids = planes.undelta_ids(planes.u32_from_planes(buf[off:off + 4 * n], n))
+    if ids is None:
+        raise ProtocolError("bad_snapshot", "particle ids are not strictly increasing")
+    off += 4 * n
+    cols = []
+    for _ in range(4):
+        cols.append(planes.undelta16(planes.u16_from_planes(buf[off:off + 2 * n], n)))
+        off += 2 * n
+    phase = np.frombuffer(buf[off:off + n], dtype=np.uint8).copy()
+    off += n
+    material = np.frombuffer(buf[off:off + n], dtype=np.uint8).copy()
+    off += n
+    if phase.size and phase.max() > PHASE_LIQUID:
+        raise ProtocolError("bad_snapshot", f"phase code {phase.max()} is not 0, 1 or 2")
+    return _Table(ids, np.stack(cols[:3], axis=1), cols[3], phase, material), off
+
+
+@dataclass
+class Snapshot:
+    """A decoded frame: the whole particle table after applying it, in metres, K and phase codes."""
+    frame: int
+    sim_time: float
+    key: bool
+    ids: np.ndarray            # uint32 (N,)
+    positions: np.ndarray      # float32 (N, 3), metres
+    temperature: np.ndarray    # float32 (N,), K
+    phase: np.ndarray          # uint8 (N,)
+    material: np.ndarray       # uint8 (N,)
+    changed: np.ndarray | None  # rows whose values changed in place; None: the table was rebuilt
+    n_removed: int = 0
+    n_updated: int = 0
+    n_added: int = 0
+
+
+# ---------------------------------------------------------------- encoder
+
+class SnapshotEncoder:
+    """Turns the solver's particle fields into snapshot messages, key or delta as needed.
+
+    encode() sends a key frame on the first call, when asked (key=True or request_key()), every
+    key_interval frames (0: never), after the box changed, and when a delta would carry more than
+    key_fraction of the particles. key_frame() re-sends the current state as a key frame for a
+    late joiner without disturbing the stream.
+    """
+
+    def __init__(self, box_lo, box_hi, *, codec: str = "zstd", level: int | None = None,
+                 key_interval: int = 300, temperature_threshold: float = 5.0, key_fraction: float = 0.5):
+        self.box_lo, self.box_hi = _box(box_lo, box_hi)
+        if codec not in ("zstd", "deflate", "raw"):
+            raise ValueError(f"unknown codec {codec!r}")
+        self.codec, self.level = codec, level
+        self.key_interval = int(key_interval)
+        self.temperature_threshold_q = int(round(temperature_threshold / TEMPERATURE_STEP))
+        self.key_fraction = float(key_fraction)
+        self._table: _Table | None = None
+        self._frame: int | None = None
+        self._sim_time = 0.0
+        self._since_key = 0
+        self._key_requested = False
+        self.last_info: dict = {}
+
+    @property
+    def frame(self) -> int | None:
+        return self._frame
+
+    def request_key(self) -> None:
+        """The next encode() sends a key frame."""
+        self._key_requested = True
+
+    def set_box(self, box_lo, box_hi) -> None:
+        """Change the quantisation box; the next frame is a key frame."""
+        self.box_lo, self.box_hi = _box(box_lo, box_hi)
+        self._key_requested = True
+
+    # inputs -> a quantised table sorted by id
+    def _table_from(self, ids, positions, temperature, phase, material) -> _Table:
+        pos = np.asarray(positions)
+        if pos.ndim != 2 or pos.shape[1] != 3:
+            raise ValueError(f"positions must have shape (N, 3), got {pos.shape}")
+        n = pos.shape[0]
+        if n > MAX_PARTICLES:
+            raise ValueError(f"{n} particles exceed the snapshot limit of {MAX_PARTICLES}")
+        q = pos.astype(np.uint16, copy=False) if pos.dtype == np.uint16 else \
+            quantize_positions(pos, self.box_lo, self.box_hi)
+        t = np.asarray(temperature)
+        tq = t.astype(np.uint16, copy=False).reshape(-1) if t.dtype == np.uint16 else quantize_temperature(t)
+        ph = phase_code(phase)
+        mat = np.asarray(material)
+        if mat.ndim == 0:
+            mat = np.full(n, int(mat), dtype=np.uint8)
+        if mat.size and (mat.min() < 0 or mat.max() > 255):
+            raise ValueError("material ids must fit in 0..255")
+        mat = mat.astype(np.uint8, copy=False).reshape(-1)
+        idv = np.arange(n, dtype=np.uint32) if ids is None else np.asarray(ids).reshape(-1)
+        for name, a in (("ids", idv), ("temperature", tq), ("phase", ph), ("material", mat)):
+            if a.shape[0] != n:
+                raise ValueError(f"{name} has {a.shape[0]} entries, positions {n}")
+        if idv.size and (idv.min() < 0 or idv.max() > 0xFFFFFFFF):
+            raise ValueError("particle ids must fit in uint32")
+        idv = idv.astype(np.uint32, copy=False)
+        if n > 1 and not np.all(idv[1:] > idv[:-1]):
+            order = np.argsort(idv, kind="stable")
+            idv = idv[order]
+            if np.any(idv[1:] == idv[:-1]):
+                raise ValueError("particle ids are not unique")
+            q, tq, ph, mat = q[order], tq[order], ph[order], mat[order]
+        return _Table(idv, np.ascontiguousarray(q), np.ascontiguousarray(tq), np.ascontiguousarray(ph),
+                      np.ascontiguousarray(mat))
+
+    def encode(self, ids, positions, temperature, phase, material, sim_time: float, frame_no: int,
+               key: bool = False) -> bytes:
+        """One snapshot message for the current particle state.
+
+        ids: particle ids (None: 0..N-1), positions (N, 3) in metres or pre-quantised uint16,
+        temperature (N,) in K or pre-quantised uint16 (0.1 K), phase codes (int) or liquid
+        fraction (float), material ids (array or one int for all).
+        """
+        if self._frame is not None and frame_no <= self._frame:
+            raise ValueError(f"frame numbers must increase (last {self._frame}, got {frame_no})")
+        cur = self._table_from(ids, positions, temperature, phase, material)
+        want_key = (key or self._key_requested or self._table is None
+                    or (self.key_interval > 0 and self._since_key >= self.key_interval))
+        msg = None
+        if not want_key:
+            msg = self._delta(cur, sim_time, frame_no)
+        if msg is None:
+            msg = self._key(cur, sim_time, frame_no)
+        self._frame, self._sim_time = frame_no, float(sim_time)
+        return msg
+
+    def key_frame(self, codec: str | None = None) -> bytes:
+        """The state receivers hold now, as a key frame of the last frame number (for late joiners)."""
+        if self._table is None:
+            raise ValueError("nothing encoded yet")
+        return _key_message(self._table, self.box_lo, self.box_hi, self._frame, self._sim_time,
+                            codec or self.codec, self.level)
+
+    def _key(self, cur: _Table, sim_time: float, frame_no: int) -> bytes:
+        self._table = cur
+        self._since_key = 1
+        self._key_requested = False
+        msg = _key_message(cur, self.box_lo, self.box_hi, frame_no, sim_time, self.codec, self.level)
+        self.last_info = {"key": True, "n": cur.n, "bytes": len(msg), "raw_size": cur.n * KEY_BYTES_PER_PARTICLE}
+        return msg
+
+    def _delta(self, cur: _Table, sim_time: float, frame_no: int) -> bytes | None:
+        prev = self._table
+        add_mask = None
+        rem = np.empty(0, np.uint32)
+        if prev.n <= cur.n and np.array_equal(prev.ids, cur.ids[:prev.n]):
+            # same particles, possibly new ones appended (filler): slices, no gathers
+            ic, ip = slice(0, prev.n), slice(None)
+            if cur.n > prev.n:
+                add_mask = np.zeros(cur.n, bool)
+                add_mask[prev.n:] = True
+        else:
+            in_prev = np.isin(cur.ids, prev.ids, assume_unique=True)
+            in_cur = np.isin(prev.ids, cur.ids, assume_unique=True)
+            ic, ip = np.flatnonzero(in_prev), np.flatnonzero(in_cur)
+            rem = prev.ids[~in_cur]
+            add_mask = ~in_prev
+        # a particle whose material changed is removed and added again in the same frame
+        remat = cur.material[ic] != prev.material[ip]
+        if np.any(remat):
+            ic = np.arange(cur.n)[ic]
+            ip = np.arange(prev.n)[ip]
+            rem = np.union1d(rem, prev.ids[ip[remat]]).astype(np.uint32)
+            add_mask = np.zeros(cur.n, bool) if add_mask is None else add_mask.copy()
+            add_mask[ic[remat]] = True
+            ic, ip = ic[~remat], ip[~remat]
+        pq, pt, pph = prev.q[ip], prev.tq[ip], prev.phase[ip]
+        changed = ((cur.q[ic] != pq).any(axis=1)
+                   | (np.abs(cur.tq[ic].astype(np.int32) - pt.astype(np.int32)) > self.temperature_threshold_q)
+                   | (cur.phase[ic] != pph))
+        sel = np.flatnonzero(changed)                      # positions within the common list
+        n_add = 0 if add_mask is None else int(add_mask.sum())
+        n_upd = int(sel.size)
+        if n_upd + n_add > self.key_fraction * max(cur.n, 1):
+            return None  # a key frame is about as small and resets every staleness
+        upd = np.arange(cur.n)[ic][sel]                    # rows in cur
+        upd_prev = np.arange(prev.n)[ip][sel]              # rows in prev
+        added = np.flatnonzero(add_mask) if add_mask is not None else np.empty(0, np.int64)
+        # what receivers hold after this frame: old values, except where this frame sends new ones
+        new = _Table(cur.ids, cur.q.copy(), cur.tq.copy(), cur.phase.copy(), cur.material)
+        new.q[ic], new.tq[ic], new.phase[ic] = pq, pt, pph
+        new.q[upd], new.tq[upd], new.phase[upd] = cur.q[upd], cur.tq[upd], cur.phase[upd]
+        add_t = _Table(cur.ids[added], cur.q[added], cur.tq[added], cur.phase[added], cur.material[added])
+        body = b"".join((
+            planes.u32_planes(planes.delta_ids(rem)),
+            planes.u32_planes(planes.delta_ids(cur.ids[upd])),
+            planes.u16_planes(planes.temporal16(cur.q[upd, 0], prev.q[upd_prev, 0])),
+            planes.u16_planes(planes.temporal16(cur.q[upd, 1], prev.q[upd_prev, 1])),
+            planes.u16_planes(planes.temporal16(cur.q[upd, 2], prev.q[upd_prev, 2])),
+            planes.u16_planes(planes.temporal16(cur.tq[upd], prev.tq[upd_prev])),
+            cur.phase[upd].tobytes(),
+            _key_body(add_t),
+        ))
+        msg = encode_message({
+            "t": "snap", "key": False, "frame": int(frame_no), "base": int(self._frame),
+            "sim_time": float(sim_time), "n": cur.n, "n_rem": int(rem.size), "n_upd": n_upd, "n_add": n_add,
+            "codec": self.codec, "raw_size": len(body), "body": compress(body, self.codec, self.level),
+        })
+        self._table = new
+        self._since_key += 1
+        self.last_info = {"key": False, "n": cur.n, "bytes": len(msg), "raw_size": len(body),
+                          "n_rem": int(rem.size), "n_upd": n_upd, "n_add": n_add}
+        return msg
+
+
+def _key_message(t: _Table, lo, hi, frame_no, sim_time, codec, level) -> bytes:
+    body = _key_body(t)
+    return encode_message({
+        "t": "snap", "key": True, "frame": int(frame_no), "sim_time": float(sim_time), "n": t.n,
+        "box_lo": [float(x) for x in lo], "box_hi": [float(x) for x in hi],
+        "codec": codec, "raw_size": len(body), "body": compress(body, codec, level),
+    })
+
+
+# ---------------------------------------------------------------- decoder
+
+class SnapshotDecoder:
+    """Applies key and delta frames to a particle table (what a client or the gateway holds)."""
+
+    def __init__(self, max_bytes: int = SNAPSHOT_MAX_BYTES):
+        self.max_bytes = max_bytes
+        self.reset()
+
+    def reset(self) -> None:
+        self._table: _Table | None = None
+        self.frame: int | None = None
+        self.sim_time = 0.0
+        self.box_lo = self.box_hi = None
+
+    @property
+    def has_key(self) -> bool:
+        return self._table is not None
+
+    def apply(self, data: bytes | Message) -> Snapshot:
+        """Decode one 'snap' message and apply it. On error (ProtocolError) the table is unchanged;
+        code need_key means: ask the server for a key frame (control op=request_key)."""
+        msg = data if isinstance(data, Message) else decode_message(data, max_bytes=self.max_bytes)
+        if msg.type != "snap":
+            raise ProtocolError("bad_type", f"expected a snapshot, got {msg.type!r}", ref_t=msg.type)
+        f = msg.fields
+        n = f["n"]
+        if f["key"]:
+            expected = n * KEY_BYTES_PER_PARTICLE
+        else:
+            if self._table is None:
+                raise ProtocolError("need_key", "delta frame before any key frame: request a key frame")
+            if f["base"] != self.frame:
+                raise ProtocolError("need_key", f"delta builds on frame {f['base']} but this table is at "
+                                    f"frame {self.frame}: request a key frame")
+            expected = (f["n_rem"] * REMOVED_BYTES_PER_PARTICLE + f["n_upd"] * UPDATE_BYTES_PER_PARTICLE
+                        + f["n_add"] * KEY_BYTES_PER_PARTICLE)
+        if f["raw_size"] != expected:
+            raise ProtocolError("bad_snapshot", f"raw_size {f['raw_size']} does not match the counts ({expected})")
+        buf = memoryview(decompress(f["body"], f["codec"], f["raw_size"]))
+        if f["key"]:
+            table, _ = _read_key_section(buf, 0, n)
+            self._table, self.frame, self.sim_time = table, f["frame"], f["sim_time"]
+            self.box_lo = np.asarray(f["box_lo"], np.float64)
+            self.box_hi = np.asarray(f["box_hi"], np.float64)
+            return self._snapshot(True, None, 0, 0, n)
+        table, changed, counts = self._apply_delta(buf, f)
+        self._table, self.frame, self.sim_time = table, f["frame"], f["sim_time"]
+        return self._snapshot(False, changed, *counts)
+
+    def _apply_delta(self, buf: memoryview, f: dict):
+        old = self._table
+        n_rem, n_upd, n_add = f["n_rem"], f["n_upd"], f["n_add"]
+        off = 0
+        rem = planes.undelta_ids(planes.u32_from_planes(buf[off:off + 4 * n_rem], n_rem))
+        off += 4 * n_rem
+        upd = planes.undelta_ids(planes.u32_from_planes(buf[off:off + 4 * n_upd], n_upd))
+        off += 4 * n_upd
+        if rem is None or upd is None:
+            raise ProtocolError("bad_snapshot", "id list is not strictly increasing")
+        cols = []
+        for _ in range(4):
+            cols.append(planes.u16_from_planes(buf[off:off + 2 * n_upd], n_upd))
+            off += 2 * n_upd
+        upd_phase = np.frombuffer(buf[off:off + n_upd], dtype=np.uint8)
+        off += n_upd
+        add, off = _read_key_section(buf, off, n_add)
+        if upd_phase.size and upd_phase.max() > PHASE_LIQUID:
+            raise ProtocolError("bad_snapshot", "phase code is not 0, 1 or 2")
+
+        t = old
+        structural = n_rem > 0 or n_add > 0
+        if n_rem:
+            pos = np.searchsorted(t.ids, rem)
+            if np.any(pos >= t.n) or np.any(t.ids[np.minimum(pos, t.n - 1)] != rem):
+                raise ProtocolError("bad_snapshot", "delta removes particles that do not exist")
+            keep = np.ones(t.n, bool)
+            keep[pos] = False
+            t = _Table(t.ids[keep], t.q[keep], t.tq[keep], t.phase[keep], t.material[keep])
+        else:
+            t = _Table(t.ids, t.q.copy(), t.tq.copy(), t.phase.copy(), t.material.copy())
+        rows = np.empty(0, np.int64)
+        if n_upd:
+            rows = np.searchsorted(t.ids, upd)
+            if np.any(rows >= t.n) or np.any(t.ids[np.minimum(rows, t.n - 1)] != upd):
+                raise ProtocolError("bad_snapshot", "delta updates particles that do not exist")
+            for axis in range(3):
+                t.q[rows, axis] = planes.untemporal16(cols[axis], t.q[rows, axis])
+            t.tq[rows] = planes.untemporal16(cols[3], t.tq[rows])
+            t.phase[rows] = upd_phase
+        if n_add:
+            if t.n and np.any(np.isin(add.ids, t.ids, assume_unique=True)):
+                raise ProtocolError("bad_snapshot", "delta adds particles that already exist")
+            merged = _Table(np.concatenate([t.ids, add.ids]), np.concatenate([t.q, add.q]),
+                            np.concatenate([t.tq, add.tq]), np.concatenate([t.phase, add.phase]),
+                            np.concatenate([t.material, add.material]))
+            if t.n and add.ids[0] <= t.ids[-1]:   # not a plain append (filler gets the next ids)
+                order = np.argsort(merged.ids, kind="stable")
+                merged = _Table(merged.ids[order], merged.q[order], merged.tq[order], merged.phase[order],
+                                merged.material[order])
+            t = merged
+        if t.n != f["n"]:
+            raise ProtocolError("bad_snapshot", f"delta leaves {t.n} particles, header says {f['n']}")
+        return t, (None if structural else rows), (n_rem, n_upd, n_add)
+
+    def _snapshot(self, key: bool, changed, n_rem: int, n_upd: int, n_add: int) -> Snapshot:
+        t = self._table
+        return Snapshot(self.frame, self.sim_time, key, t.ids,
+                        dequantize_positions(t.q, self.box_lo, self.box_hi), dequantize_temperature(t.tq),
+                        t.phase, t.material, changed, n_rem, n_upd, n_add)
+
+    @property
+    def quantized(self) -> dict:
+        """The raw table (ids, q (N,3) uint16, tq uint16 in 0.1 K, phase, material)."""
+        if self._table is None:
+            raise ProtocolError("need_key", "no key frame applied yet")
+        t = self._table
+        return {"ids": t.ids, "q": t.q, "tq": t.tq, "phase": t.phase, "material": t.material}
+
+    def key_frame(self, codec: str = "zstd", level: int | None = None) -> bytes:
+        """Re-encode the current table as a key frame of the current frame number, e.g. for a late
+        joiner on the gateway, which keeps one decoder per session."""
+        if self._table is None:
+            raise ProtocolError("need_key", "no key frame applied yet")
+        return _key_message(self._table, self.box_lo, self.box_hi, self.frame, self.sim_time, codec, level)

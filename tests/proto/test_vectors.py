@@ -1,0 +1,176 @@
+"""Every committed vector: valid ones encode to exactly the stored bytes and decode back to the stored
+values; invalid ones raise ProtocolError with the stored code (the JS tests check the same files)."""
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from weldsph.protocol import ProtocolError, SnapshotDecoder, SnapshotEncoder, decode_message, encode_message
+from weldsph.protocol.compress import decompress
+from weldsph.protocol.messages import SNAPSHOT_MAX_BYTES
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def load_vectors(name: str) -> dict:
+    return json.loads((ROOT / "proto" / "vectors" / name).read_text())
+
+
+def from_json(x):
+    """Vector JSON -> Python values ({"$bin": hex} -> bytes)."""
+    if isinstance(x, dict):
+        if set(x) == {"$bin"}:
+            return bytes.fromhex(x["$bin"])
+        return {k: from_json(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [from_json(v) for v in x]
+    return x
+
+
+MESSAGES = load_vectors("messages.json")["vectors"]
+INVALID = load_vectors("invalid.json")["vectors"]
+SNAPSHOTS = load_vectors("snapshots.json")
+
+
+def test_every_message_type_has_a_vector():
+    from weldsph.protocol import MESSAGE_TYPES
+    covered = {v["type"] for v in MESSAGES} | {"snap"}
+    assert covered == set(MESSAGE_TYPES)
+
+
+@pytest.mark.parametrize("vec", MESSAGES, ids=[v["name"] for v in MESSAGES])
+def test_valid_vector_bytes(vec):
+    value = from_json(vec["value"])
+    assert encode_message(value).hex() == vec["hex"]
+    msg = decode_message(bytes.fromhex(vec["hex"]))
+    assert msg.type == vec["type"]
+    assert msg.to_dict() == value
+    assert encode_message(msg) == bytes.fromhex(vec["hex"])  # decode -> encode is the identity
+
+
+@pytest.mark.parametrize("vec", INVALID, ids=[v["name"] for v in INVALID])
+def test_invalid_vector_code(vec):
+    data = bytes.fromhex(vec["hex"]) + b"\x00" * vec.get("pad", 0)
+    kw = {k: vec[k] for k in ("max_bytes", "direction") if k in vec}
+    with pytest.raises(ProtocolError) as err:
+        decode_message(data, **kw)
+    assert err.value.code == vec["code"], str(err.value)
+    assert err.value.message  # a clear explanation, not just a code
+
+
+def test_float_fields_are_always_float64():
+    b = encode_message({"t": "ping", "seq": 1, "t_client": 2})
+    assert bytes.fromhex("cb4000000000000000") in b  # 2 as float64, not fixint 2
+
+
+def test_unknown_fields_ignored_on_decode_and_refused_on_encode():
+    import msgpack
+    raw = msgpack.packb({"v": 1, "t": "ping", "seq": 1, "t_client": 0.5, "future_field": [1, 2]})
+    msg = decode_message(raw)
+    assert msg.to_dict() == {"v": 1, "t": "ping", "seq": 1, "t_client": 0.5}
+    with pytest.raises(ProtocolError) as err:
+        encode_message({"t": "ping", "seq": 1, "t_client": 0.5, "typo": 1})
+    assert err.value.code == "bad_field"
+
+
+def test_encode_rejects_nan_and_reports_ref():
+    with pytest.raises(ProtocolError) as err:
+        encode_message({"t": "pose", "seq": 3, "t_client": 0.0, "tip": [math.nan, 0, 0], "axis": [0, 0, 1],
+                        "arc": True, "source": "mouse"})
+    assert err.value.code == "bad_field" and err.value.ref_t == "pose" and err.value.ref_seq == 3
+    reply = encode_message(err.value.to_message())
+    assert decode_message(reply).type == "error"
+
+
+def test_fuzz_random_bytes_never_crash():
+    rng = np.random.default_rng(7)
+    good = [bytes.fromhex(v["hex"]) for v in MESSAGES]
+    for i in range(3000):
+        if i % 2:
+            data = rng.integers(0, 256, int(rng.integers(0, 64)), dtype=np.uint8).tobytes()
+        else:  # mutate a valid message: flip, cut or insert bytes
+            b = bytearray(good[i % len(good)])
+            for _ in range(int(rng.integers(1, 4))):
+                op = rng.integers(0, 3)
+                pos = int(rng.integers(0, len(b)))
+                if op == 0:
+                    b[pos] = int(rng.integers(0, 256))
+                elif op == 1:
+                    del b[pos:]
+                    if not b:
+                        break
+                else:
+                    b.insert(pos, int(rng.integers(0, 256)))
+            data = bytes(b)
+        try:
+            decode_message(data)
+        except ProtocolError:
+            pass
+
+
+# ---------------------------------------------------------------- snapshot vectors
+
+def _table(dec):
+    q = dec.quantized
+    return {k: v.tolist() for k, v in q.items()}
+
+
+@pytest.mark.parametrize("stream", SNAPSHOTS["streams"], ids=[s["codec"] for s in SNAPSHOTS["streams"]])
+def test_snapshot_stream_decodes_to_stored_tables(stream):
+    dec = SnapshotDecoder()
+    for f in stream["frames"]:
+        snap = dec.apply(bytes.fromhex(f["hex"]))
+        e = f["expect"]
+        assert _table(dec) == {"ids": e["ids"], "q": e["q"], "tq": e["tq"], "phase": e["phase"],
+                               "material": e["material"]}
+        assert snap.positions.ravel().tolist() == e["positions"]
+        assert snap.temperature.tolist() == e["temperature"]
+        assert (snap.frame, snap.key, snap.sim_time) == (e["frame"], e["key"], e["sim_time"])
+        assert (None if snap.changed is None else snap.changed.tolist()) == f["changed"]
+    late = SnapshotDecoder()
+    late.apply(bytes.fromhex(stream["late_joiner_key"]))
+    assert _table(late) == _table(dec)
+
+
+@pytest.mark.parametrize("stream", SNAPSHOTS["streams"], ids=[s["codec"] for s in SNAPSHOTS["streams"]])
+def test_snapshot_stream_encodes_to_stored_bytes(stream):
+    """raw: exact bytes. zstd/deflate: exact header and exact body after decompression (the
+    compressed bytes may differ between compressor library versions)."""
+    p = stream["encoder"]
+    enc = SnapshotEncoder(p["box_lo"], p["box_hi"], codec=p["codec"], temperature_threshold=p["temperature_threshold"],
+                          key_interval=p["key_interval"], key_fraction=p["key_fraction"])
+    for f in stream["frames"]:
+        i = f["input"]
+        blob = enc.encode(np.array(i["ids"]), np.array(i["positions"]), np.array(i["temperature"]),
+                          np.array(i["phase"]), np.array(i["material"]), i["sim_time"], i["frame"],
+                          key=i.get("key", False))
+        if p["codec"] == "raw":
+            assert blob.hex() == f["hex"]
+        else:
+            got = decode_message(blob, max_bytes=SNAPSHOT_MAX_BYTES).fields
+            want = decode_message(bytes.fromhex(f["hex"]), max_bytes=SNAPSHOT_MAX_BYTES).fields
+            assert {k: v for k, v in got.items() if k != "body"} == {k: v for k, v in want.items() if k != "body"}
+            assert decompress(got["body"], got["codec"], got["raw_size"]) == \
+                decompress(want["body"], want["codec"], want["raw_size"])
+
+
+@pytest.mark.parametrize("case", SNAPSHOTS["invalid"], ids=[c["name"] for c in SNAPSHOTS["invalid"]])
+def test_invalid_snapshot_code(case):
+    dec = SnapshotDecoder()
+    for s in case["setup"]:
+        dec.apply(bytes.fromhex(s))
+    before = _table(dec) if dec.has_key else None
+    with pytest.raises(ProtocolError) as err:
+        dec.apply(bytes.fromhex(case["hex"]))
+    assert err.value.code == case["code"], str(err.value)
+    if before is not None:
+        assert _table(dec) == before  # a refused frame leaves the table as it was
+
+
+def test_generated_schema_modules_up_to_date():
+    r = subprocess.run([sys.executable, str(ROOT / "proto" / "gen_code.py"), "--check"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
