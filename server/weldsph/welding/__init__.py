@@ -1,0 +1,1 @@
+"""Welding data and geometry: materials, process, arc source, filler, paths, workpieces, export."""
