@@ -1,0 +1,1 @@
+"""The internal Zenoh bus between gateways and workers (contract: proto/bus.md)."""

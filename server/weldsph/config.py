@@ -1,0 +1,120 @@
+"""Service configuration in one place: ports, bind host, database path, tokens, Zenoh endpoints.
+
+Every value has a default for the embedded default (one box, everything on 127.0.0.1) and can be
+overridden by an environment variable (WELDSPH_*) or by the command line. Binding anywhere other
+than loopback must be asked for explicitly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from pathlib import Path
+
+LOOPBACK = "127.0.0.1"
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def _env(name: str, default, cast=str):
+    raw = os.environ.get(name)
+    if raw is None or raw == "":
+        return default
+    return cast(raw)
+
+
+def _list(raw: str) -> list[str]:
+    return [part.strip() for part in raw.split(",") if part.strip()]
+
+
+@dataclasses.dataclass
+class Settings:
+    # HTTP / WebSocket gateway
+    host: str = LOOPBACK
+    port: int = 8000
+    # SQLite file holding scenarios, sessions, parameters, results and the instructor token hash
+    db_path: Path = REPO_ROOT / "var" / "weldsph.sqlite3"
+    # uploaded meshes (the scenario builders read them from here)
+    upload_dir: Path = REPO_ROOT / "var" / "uploads"
+    # instructor token: given here, or generated at first start, printed once and stored hashed
+    instructor_token: str | None = None
+    # static web client
+    web_dir: Path = REPO_ROOT / "web"
+
+    # Zenoh (peer mode, multicast scouting off, explicit endpoints)
+    zenoh_port: int = 7447
+    gateway_listen: list[str] = dataclasses.field(default_factory=list)
+    gateway_connect: list[str] = dataclasses.field(default_factory=list)
+    worker_listen: list[str] = dataclasses.field(default_factory=list)
+    worker_connect: list[str] = dataclasses.field(default_factory=list)
+
+    # worker
+    worker_id: str | None = None
+    worker_capacity: int = 32            # sessions one worker hosts at once
+    backend: str = "auto"                # solver backend for the worker's sessions
+    snapshot_hz: float = 30.0            # snapshot publication rate per session
+    metrics_hz: float = 2.0              # metrics publication rate per session
+    key_frame_interval_s: float = 2.0    # a full key frame this often, so any stream self-heals
+    torch_delay_s: float = 0.02          # playout delay for torch-pose interpolation
+
+    # gateway limits
+    max_message_bytes: int = 64 * 1024   # largest client->gateway WebSocket message
+    max_upload_bytes: int = 32 * 1024 * 1024
+    client_queue_frames: int = 2         # frames buffered per WebSocket client (newest wins)
+    rpc_timeout_s: float = 5.0
+
+    def __post_init__(self):
+        self.db_path = Path(self.db_path)
+        self.upload_dir = Path(self.upload_dir)
+        self.web_dir = Path(self.web_dir)
+        default = f"tcp/{LOOPBACK}:{self.zenoh_port}"
+        # Embedded default: the worker listens (it is the long-lived process), the gateway
+        # connects (and retries until the worker is up, so either may start first).
+        if not self.worker_listen and not self.worker_connect:
+            self.worker_listen = [default]
+        if not self.gateway_listen and not self.gateway_connect:
+            self.gateway_connect = [default]
+
+    @classmethod
+    def from_env(cls, **overrides) -> "Settings":
+        values = dict(
+            host=_env("WELDSPH_HOST", LOOPBACK),
+            port=_env("WELDSPH_PORT", 8000, int),
+            db_path=_env("WELDSPH_DB", cls.db_path, Path),
+            upload_dir=_env("WELDSPH_UPLOADS", cls.upload_dir, Path),
+            instructor_token=_env("WELDSPH_INSTRUCTOR_TOKEN", None),
+            web_dir=_env("WELDSPH_WEB_DIR", cls.web_dir, Path),
+            zenoh_port=_env("WELDSPH_ZENOH_PORT", 7447, int),
+            gateway_listen=_env("WELDSPH_GATEWAY_LISTEN", [], _list),
+            gateway_connect=_env("WELDSPH_GATEWAY_CONNECT", [], _list),
+            worker_listen=_env("WELDSPH_WORKER_LISTEN", [], _list),
+            worker_connect=_env("WELDSPH_WORKER_CONNECT", [], _list),
+            worker_id=_env("WELDSPH_WORKER_ID", None),
+            worker_capacity=_env("WELDSPH_WORKER_CAPACITY", 32, int),
+            backend=_env("WELDSPH_BACKEND", "auto"),
+            snapshot_hz=_env("WELDSPH_SNAPSHOT_HZ", 30.0, float),
+        )
+        values.update({k: v for k, v in overrides.items() if v is not None})
+        return cls(**values)
+
+
+def zenoh_config(listen: list[str], connect: list[str]):
+    """A Zenoh peer on explicit endpoints with multicast scouting off (no surprise peers)."""
+    import zenoh
+
+    cfg = zenoh.Config()
+    cfg.insert_json5("mode", '"peer"')
+    cfg.insert_json5("scouting/multicast/enabled", "false")
+    cfg.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    cfg.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    return cfg
+
+
+def check_bind_host(host: str, allow_external: bool) -> None:
+    """Refuse a non-loopback bind unless it was asked for explicitly."""
+    if host in (LOOPBACK, "localhost", "::1"):
+        return
+    if not allow_external:
+        raise SystemExit(
+            f"refusing to listen on {host}: the default is {LOOPBACK}; "
+            "pass --allow-external to bind elsewhere")

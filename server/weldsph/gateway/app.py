@@ -1,0 +1,58 @@
+"""The FastAPI application: routes, shared state, startup and shutdown."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+
+from fastapi import FastAPI
+
+from weldsph.config import REPO_ROOT, Settings
+
+from . import auth
+from .bus_link import BusLink
+from .context import Gateway
+from .routers import meshes, scenarios, sessions, workers, ws
+from .static import mount_static
+from .store import Store
+
+log = logging.getLogger("weldsph.gateway")
+RECONCILE_PERIOD_S = 10.0
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or Settings.from_env()
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI):
+        store = Store(settings.db_path)
+        app.state.generated_token = auth.ensure_instructor_token(store, settings.instructor_token)
+        bus = BusLink(settings).start(asyncio.get_running_loop())
+        gw = Gateway(settings, store, bus)
+        app.state.gateway = gw
+
+        async def reconcile_forever():
+            while True:
+                await asyncio.sleep(RECONCILE_PERIOD_S)
+                try:
+                    await gw.reconcile()
+                except Exception as exc:
+                    log.warning("reconcile failed: %s", exc)
+
+        task = asyncio.create_task(reconcile_forever())
+        try:
+            yield
+        finally:
+            task.cancel()
+            bus.close()
+            store.close()
+
+    app = FastAPI(title="weldsph gateway", version="0.1.0", lifespan=lifespan,
+                  description="Real-time SPH welding training: scenarios, sessions, live "
+                              "streams. Bearer tokens: the instructor token, or a session's "
+                              "student token. WebSocket: /ws/sessions/{id} (proto/README.md).")
+    for module in (scenarios, sessions, meshes, workers, ws):
+        app.include_router(module.router)
+    mount_static(app, settings.web_dir, REPO_ROOT / "proto")
+    return app

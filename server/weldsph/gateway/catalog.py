@@ -1,0 +1,47 @@
+"""Built-in scenarios and the translation of any scenario into the spec a worker builds."""
+
+from __future__ import annotations
+
+BUILTINS: dict[str, dict] = {
+    "dam-break": {
+        "name": "Dam break (water column collapse)", "kind": "fluid",
+        "spec": {"kind": "fluid", "builder": "dam_break", "args": {}},
+    },
+    "dam-break-coarse": {
+        "name": "Dam break, coarse (fast, for demos and tests)", "kind": "fluid",
+        "spec": {"kind": "fluid", "builder": "dam_break", "args": {"spacing": 0.05}},
+    },
+}
+
+
+def welding_runnable() -> bool:
+    try:
+        from weldsph import welding
+    except ImportError:
+        return False
+    return hasattr(welding, "build_scene")
+
+
+def describe(sid: str, name: str, kind: str, spec: dict, builtin: bool) -> dict:
+    runnable = kind == "fluid" or welding_runnable()
+    note = None if runnable else ("stored and validated; welding scenarios run once the "
+                                  "welding physics is part of the solver build")
+    return {"id": sid, "name": name, "kind": kind, "builtin": builtin, "spec": spec,
+            "runnable": runnable, "note": note}
+
+
+def builtin_list() -> list[dict]:
+    return [describe(k, v["name"], v["kind"], v["spec"], True) for k, v in BUILTINS.items()]
+
+
+def spacing_of(spec: dict) -> float:
+    """Particle spacing of a scenario spec, m (for the welcome message), 0 when unknown."""
+    if spec.get("kind") == "weld":
+        return float(spec.get("spacing", 0.0))
+    if "scene" in spec:
+        s = spec["scene"]
+        for key in ("spacing", "particle_spacing"):
+            if isinstance(s.get(key), (int, float)):
+                return float(s[key])
+        return 0.0
+    return float(spec.get("args", {}).get("spacing", 0.0))

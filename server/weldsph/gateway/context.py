@@ -1,0 +1,119 @@
+"""What every route shares: settings, store, bus link, fan-out hub; session bookkeeping."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import time
+
+from fastapi import Depends, HTTPException, Request
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+
+from weldsph.bus.messages import BusError
+from weldsph.config import Settings
+
+from . import auth, wire
+from .bus_link import BusLink
+from .fanout import Hub
+from .store import Store
+
+log = logging.getLogger("weldsph.gateway")
+METRICS_SAVE_PERIOD_S = 5.0
+
+
+class Gateway:
+    def __init__(self, settings: Settings, store: Store, bus: BusLink):
+        self.settings = settings
+        self.store = store
+        self.bus = bus
+        self.hub = Hub(self.fetch_key_frame)
+        self.metrics: dict[str, dict] = {}       # latest metrics per session (memory)
+        self._saved: dict[str, float] = {}
+        bus.on_frame = self.hub.publish_frame
+        bus.on_metrics = self._on_metrics
+        bus.on_event = self._on_event
+        bus.on_worker_lost = self._on_worker_lost
+
+    async def fetch_key_frame(self, sid: str):
+        return await asyncio.to_thread(self.bus.key_frame, sid)
+
+    # ------------------------------------------------------------------ bus events (loop)
+    def _on_metrics(self, sid: str, m: dict) -> None:
+        self.metrics[sid] = m
+        now = time.monotonic()
+        if now - self._saved.get(sid, 0.0) >= METRICS_SAVE_PERIOD_S:
+            self._saved[sid] = now
+            row = self.store.get_session(sid)
+            if row and row["status"] != "ended":
+                status = m.get("state") if m.get("state") in ("running", "paused") else row["status"]
+                self.store.update_session(sid, metrics=m, status=status)
+        try:
+            self.hub.broadcast(sid, wire.metrics(m))
+        except Exception as exc:
+            log.warning("metrics of %s not encodable: %s", sid, exc)
+
+    def _on_event(self, sid: str, ev: dict) -> None:
+        if ev.get("event") == "ended":
+            results = ev.get("results") or {}
+            self.finish(sid, ev.get("reason", "ended"), ev.get("message", ""), results, None)
+
+    def _on_worker_lost(self, wid: str) -> None:
+        for row in self.store.list_sessions():
+            if row["worker"] == wid and row["status"] != "ended":
+                self.finish(row["id"], "worker_lost", f"worker {wid} disappeared",
+                            self.metrics.get(row["id"]) or row.get("metrics") or {}, None)
+
+    def finish(self, sid: str, reason: str, message: str, results: dict,
+               final_frame: bytes | None) -> None:
+        self.store.end_session(sid, reason, message, results, final_frame)
+        self.hub.broadcast(sid, wire.state(session=sid, status="ended"))
+        self.hub.broadcast(sid, wire.error("unavailable", f"session ended: {reason} {message}"))
+        self.hub.forget(sid)
+        self.bus.forget_session(sid)
+        self.metrics.pop(sid, None)
+
+    # ------------------------------------------------------------------ reconciliation
+    async def reconcile(self, min_age_s: float = 10.0) -> None:
+        """Mark sessions ended whose worker no longer hosts them (after a restart of either)."""
+        workers = await asyncio.to_thread(self.bus.workers)
+        hosted = {sid for w in workers for sid in w.get("session_ids", [])}
+        alive = {w["worker"] for w in workers}
+        now = time.time()
+        for row in self.store.list_sessions():
+            if row["status"] == "ended" or now - row["created"] < min_age_s:
+                continue
+            if row["id"] not in hosted:
+                why = "worker_lost" if row["worker"] not in alive else "lost"
+                self.finish(row["id"], why, "the worker no longer hosts this session",
+                            row.get("metrics") or {}, None)
+
+
+# ---------------------------------------------------------------------- dependencies
+bearer = HTTPBearer(auto_error=False, description="instructor token or a session's student token")
+
+
+def gateway(request: Request) -> Gateway:
+    return request.app.state.gateway
+
+
+def principal(request: Request,
+              cred: HTTPAuthorizationCredentials | None = Depends(bearer)) -> auth.Principal:
+    gw: Gateway = request.app.state.gateway
+    token = cred.credentials if cred else None
+    sid = request.path_params.get("session_id")
+    who = auth.identify(gw.store, token, sid)
+    if who is None:
+        raise HTTPException(401, "missing or invalid token", headers={"WWW-Authenticate": "Bearer"})
+    return who
+
+
+def instructor(who: auth.Principal = Depends(principal)) -> auth.Principal:
+    if not who.is_instructor:
+        raise HTTPException(403, "this call needs the instructor role")
+    return who
+
+
+def bus_http_error(exc: BusError) -> HTTPException:
+    status = {"not_found": 404, "bad_request": 422, "bad_scenario": 422, "full": 503,
+              "unreachable": 503, "ended": 409}.get(exc.code, 502)
+    return HTTPException(status, f"{exc.code}: {exc.message}")

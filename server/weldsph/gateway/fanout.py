@@ -1,0 +1,146 @@
+"""WebSocket fan-out of a session's frames with bounded per-client queues.
+
+Each client holds at most `limit` snapshot frames (newest wins). When a frame has to be dropped
+the client's delta chain is broken, so its queue is cleared, it skips deltas until a key frame
+comes, and the hub asks the worker for a fresh key frame (one request per session at a time).
+A client's sender task awaits only its own socket: one slow client never slows the others, the
+hub or the solver. Control messages (metrics, events, errors) have their own small queue.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import collections
+import logging
+import time
+
+log = logging.getLogger("weldsph.gateway.fanout")
+
+
+class Client:
+    def __init__(self, session_id: str, role: str, limit: int = 2):
+        self.session_id = session_id
+        self.role = role
+        self.frames: collections.deque[tuple[bytes, bool, int]] = collections.deque()
+        self.ctrl: collections.deque[bytes] = collections.deque(maxlen=32)
+        self.limit = max(1, limit)
+        self.wake = asyncio.Event()
+        self.needs_key = True          # a new client starts at a key frame
+        self.last_frame = -1
+        self.sent_frames = 0
+        self.sent_bytes = 0
+        self.dropped = 0
+        self.connected_at = time.monotonic()
+
+    def offer(self, data: bytes, key: bool, frame_no: int, base: int | None = None) -> bool:
+        """Queue a frame; returns True when the client now needs a key frame it has not got."""
+        if frame_no <= self.last_frame:
+            return False                # older than what the client has (a late key reply)
+        if not key and (self.needs_key or base != self.last_frame):
+            self.dropped += 1           # a delta that does not build on the client's state
+            self.needs_key = True
+            self.frames.clear()
+            return True
+        if len(self.frames) >= self.limit:
+            self.dropped += len(self.frames)
+            self.frames.clear()
+            if not key:                # the chain is broken: wait for a key frame
+                self.needs_key = True
+                self.wake.set()
+                return True
+        if key:
+            self.needs_key = False
+        self.frames.append((data, key, frame_no))
+        self.last_frame = frame_no
+        self.wake.set()
+        return False
+
+    def send_ctrl(self, data: bytes) -> None:
+        self.ctrl.append(data)
+        self.wake.set()
+
+    async def pump(self, ws) -> None:
+        """Send queued messages to `ws` until cancelled or the socket fails."""
+        while True:
+            await self.wake.wait()
+            self.wake.clear()
+            while self.ctrl:
+                await ws.send_bytes(self.ctrl.popleft())
+            while self.frames:
+                data, _, _ = self.frames.popleft()
+                await ws.send_bytes(data)
+                self.sent_frames += 1
+                self.sent_bytes += len(data)
+                while self.ctrl:
+                    await ws.send_bytes(self.ctrl.popleft())
+
+
+class Hub:
+    """Clients per session and the routing of frames to them (runs on the asyncio loop)."""
+
+    def __init__(self, fetch_key_frame):
+        self.clients: dict[str, set[Client]] = collections.defaultdict(set)
+        self._fetch_key_frame = fetch_key_frame      # async (session_id) -> (bytes, frame) | None
+        self._key_pending: set[str] = set()
+        self.last_key: dict[str, tuple[bytes, int]] = {}
+        self.last_frame: dict[str, int] = {}
+
+    def add(self, client: Client) -> None:
+        """A new client starts with the latest key frame if no delta followed it, else a fresh one."""
+        self.clients[client.session_id].add(client)
+        cached = self.last_key.get(client.session_id)
+        if cached is not None and cached[1] == self.last_frame.get(client.session_id):
+            client.offer(cached[0], True, cached[1])
+        else:
+            self.request_key(client.session_id)
+
+    def remove(self, client: Client) -> None:
+        group = self.clients.get(client.session_id)
+        if group is not None:
+            group.discard(client)
+            if not group:
+                self.clients.pop(client.session_id, None)
+
+    def publish_frame(self, session_id: str, data: bytes, key: bool, frame_no: int,
+                      base: int | None = None) -> None:
+        if key:
+            self.last_key[session_id] = (data, frame_no)
+        self.last_frame[session_id] = max(frame_no, self.last_frame.get(session_id, -1))
+        need = False
+        for client in self.clients.get(session_id, ()):
+            need |= client.offer(data, key, frame_no, base)
+        if need:
+            self.request_key(session_id)
+
+    def broadcast(self, session_id: str, data: bytes) -> None:
+        for client in self.clients.get(session_id, ()):
+            client.send_ctrl(data)
+
+    def request_key(self, session_id: str) -> None:
+        if session_id in self._key_pending:
+            return
+        self._key_pending.add(session_id)
+        asyncio.get_running_loop().create_task(self._key(session_id))
+
+    async def _key(self, session_id: str) -> None:
+        try:
+            got = await self._fetch_key_frame(session_id)
+        except Exception as exc:
+            log.warning("key frame for %s failed: %s", session_id, exc)
+            got = None
+        finally:
+            self._key_pending.discard(session_id)
+        if got is None:
+            return
+        data, frame_no = got
+        for client in self.clients.get(session_id, ()):
+            if client.needs_key:
+                client.offer(data, True, frame_no)
+
+    def forget(self, session_id: str) -> None:
+        self.last_key.pop(session_id, None)
+        self.last_frame.pop(session_id, None)
+
+    def stats(self, session_id: str) -> list[dict]:
+        return [{"role": c.role, "frames": c.sent_frames, "bytes": c.sent_bytes,
+                 "dropped": c.dropped} for c in self.clients.get(session_id, ())]

@@ -1,0 +1,57 @@
+"""Session models."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, Field
+
+
+class SessionCreate(BaseModel):
+    scenario: str = Field(..., description="scenario id (built-in or custom)")
+    student: str = Field("student", min_length=1, max_length=80, description="student name")
+    params: dict[str, Any] = Field(default_factory=dict,
+                                   description="process parameters (welding.process names)")
+    model_config = {"extra": "forbid"}
+
+
+class SessionOut(BaseModel):
+    id: str
+    scenario: str
+    student: str
+    status: Literal["starting", "running", "paused", "ended"]
+    worker: str | None
+    params: dict[str, Any]
+    created: float
+    ended: float | None = None
+    end_reason: str | None = None
+    end_message: str | None = None
+    metrics: dict[str, Any] | None = None
+    websocket: str = Field(description="WebSocket path of the session's stream")
+
+
+class SessionCreated(SessionOut):
+    student_token: str = Field(description="the student's token, shown only now")
+
+
+class ParamsIn(BaseModel):
+    params: dict[str, Any]
+    model_config = {"extra": "forbid"}
+
+
+class StepIn(BaseModel):
+    n: int = Field(1, ge=1, le=100000)
+
+
+class TorchIn(BaseModel):
+    tip: list[float] = Field(..., min_length=3, max_length=3, description="tip position, m")
+    axis: list[float] = Field([0.0, 0.0, -1.0], min_length=3, max_length=3)
+    arc: bool = True
+
+
+class ResultsOut(BaseModel):
+    session: str
+    status: str
+    summary: dict[str, Any] | None
+    final_frame_bytes: int | None = None
+    final_frame: str | None = Field(None, description="URL of the final key frame (snap bytes)")

@@ -1,0 +1,186 @@
+"""The session WebSocket: the student steers and watches, observers (instructor) only watch.
+
+Flow (proto/README.md): the client sends `hello` (token here or in ?token=), the gateway answers
+`welcome` + `state` and then streams `snap` frames and `metrics`. A student sends `pose` and
+`control`; an observer may only ask for a key frame. Bad messages get an `error` reply and are
+dropped; the connection stays open unless authentication failed.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import time
+
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+
+from weldsph.bus.messages import BusError
+
+from .. import auth, wire
+from ..catalog import spacing_of
+from ..context import Gateway
+from ..fanout import Client
+
+log = logging.getLogger("weldsph.gateway.ws")
+router = APIRouter()
+HELLO_TIMEOUT_S = 5.0
+CLOSE_UNAUTHORIZED = 4401
+CLOSE_FORBIDDEN = 4403
+CLOSE_NOT_FOUND = 4404
+
+
+async def _refuse(ws: WebSocket, code: str, message: str, close_code: int) -> None:
+    try:
+        await ws.send_bytes(wire.error(code, message, ref_t="hello"))
+        await ws.close(close_code, message[:120])
+    except Exception:
+        pass
+
+
+async def _receive(ws: WebSocket) -> bytes | str | None:
+    msg = await ws.receive()
+    if msg["type"] == "websocket.disconnect":
+        raise WebSocketDisconnect(msg.get("code", 1000))
+    if msg.get("bytes") is not None:
+        return msg["bytes"]
+    return msg.get("text")
+
+
+@router.websocket("/ws/sessions/{session_id}")
+async def session_stream(ws: WebSocket, session_id: str):
+    gw: Gateway = ws.app.state.gateway
+    await ws.accept()
+    # --- hello and authentication
+    try:
+        first = await asyncio.wait_for(_receive(ws), HELLO_TIMEOUT_S)
+    except (asyncio.TimeoutError, WebSocketDisconnect):
+        await _refuse(ws, "unauthorized", "no hello within 5 s", CLOSE_UNAUTHORIZED)
+        return
+    if not isinstance(first, (bytes, bytearray)):
+        await _refuse(ws, "malformed", "messages are binary msgpack", CLOSE_UNAUTHORIZED)
+        return
+    try:
+        hello = wire.decode_client(bytes(first))
+    except wire.ProtocolError as exc:
+        await _refuse(ws, exc.code, exc.message, CLOSE_UNAUTHORIZED)
+        return
+    if hello.type != "hello":
+        await _refuse(ws, "bad_type", "the first message must be hello", CLOSE_UNAUTHORIZED)
+        return
+    if hello["session"] != session_id:
+        await _refuse(ws, "forbidden", "hello names another session than the URL",
+                      CLOSE_FORBIDDEN)
+        return
+    token = hello.get("token") or ws.query_params.get("token")
+    who = auth.identify(gw.store, token, session_id)
+    role = hello["role"]
+    if who is None:
+        await _refuse(ws, "unauthorized", "missing or invalid token", CLOSE_UNAUTHORIZED)
+        return
+    if role == "observer" and not who.is_instructor:
+        await _refuse(ws, "forbidden", "observing needs the instructor token", CLOSE_FORBIDDEN)
+        return
+    if role == "student" and not who.may_steer(session_id):
+        await _refuse(ws, "forbidden", "this token does not steer this session", CLOSE_FORBIDDEN)
+        return
+    row = gw.store.get_session(session_id)
+    if row is None:
+        await _refuse(ws, "not_found", f"no session {session_id}", CLOSE_NOT_FOUND)
+        return
+    if row["status"] == "ended":
+        await _refuse(ws, "unavailable", f"session ended ({row['end_reason']})",
+                      CLOSE_NOT_FOUND)
+        return
+    geo = (gw.metrics.get(session_id) or {}).get("geometry") or \
+        (row.get("metrics") or {}).get("geometry") or {}
+    try:
+        await ws.send_bytes(wire.welcome(
+            role=role, session=session_id, box_lo=geo.get("box_lo", [0, 0, 0]),
+            box_hi=geo.get("box_hi", [1, 1, 1]), capacity=int(geo.get("particles", 0)),
+            spacing=spacing_of(row["spec"]), snapshot_hz=gw.settings.snapshot_hz,
+            scenario=geo.get("scenario_name")))
+        await ws.send_bytes(wire.state(session=session_id, status=row["status"]
+                                       if row["status"] != "starting" else "running",
+                                       params=row["params"]))
+    except Exception:
+        return
+
+    client = Client(session_id, role, limit=gw.settings.client_queue_frames)
+    gw.hub.add(client)
+    pump = asyncio.create_task(client.pump(ws))
+    try:
+        while not pump.done():
+            recv = asyncio.create_task(_receive(ws))
+            done, _ = await asyncio.wait({recv, pump}, return_when=asyncio.FIRST_COMPLETED)
+            if recv not in done:
+                recv.cancel()
+                break
+            await _handle(gw, client, session_id, role, recv.result())
+    except WebSocketDisconnect:
+        pass
+    except Exception as exc:
+        log.warning("ws %s (%s) closed on error: %s", session_id, role, exc)
+    finally:
+        gw.hub.remove(client)
+        pump.cancel()
+        try:
+            await pump
+        except BaseException:
+            pass
+
+
+async def _handle(gw: Gateway, client: Client, sid: str, role: str, data) -> None:
+    if not isinstance(data, (bytes, bytearray)):
+        client.send_ctrl(wire.error("malformed", "messages are binary msgpack, not text"))
+        return
+    try:
+        msg = wire.decode_client(bytes(data))
+    except wire.ProtocolError as exc:
+        client.send_ctrl(wire.error_from(exc))
+        return
+    t = msg.type
+    seq = msg.get("seq")
+    if t == "ping":
+        client.send_ctrl(wire.pong(msg["seq"], msg["t_client"]))
+    elif t == "hello":
+        client.send_ctrl(wire.error("bad_type", "hello was already received", ref_t=t))
+    elif t == "pose":
+        if role != "student":
+            client.send_ctrl(wire.error("forbidden", "observers cannot steer", ref_t=t,
+                                        ref_seq=seq))
+            return
+        pose = {"t": msg["t_client"], "tip": msg["tip"], "axis": msg["axis"], "arc": msg["arc"]}
+        gw.bus.send_torch(sid, pose, rx=time.time())
+    elif t == "control":
+        op = msg["op"]
+        if op == "request_key":
+            client.needs_key = True
+            client.frames.clear()
+            gw.hub.request_key(sid)
+            return
+        if role != "student":
+            client.send_ctrl(wire.error("forbidden", "observers may only request key frames",
+                                        ref_t=t, ref_seq=seq))
+            return
+        action, args = op, {}
+        if op == "set_params":
+            params = wire.params_from_wire(msg.get("params") or {})
+            if not params:
+                client.send_ctrl(wire.error("bad_field", "set_params needs params", ref_t=t,
+                                            ref_seq=seq))
+                return
+            action, args = "params", {"params": params}
+        try:
+            reply = await asyncio.to_thread(gw.bus.control, sid, action, args)
+        except BusError as exc:
+            code = "bad_field" if exc.code == "bad_request" else "unavailable"
+            client.send_ctrl(wire.error(code, exc.message, ref_t=t, ref_seq=seq))
+            return
+        m = reply.get("metrics") or {}
+        if m.get("state") in ("running", "paused"):
+            gw.store.update_session(sid, status=m["state"], params=m.get("params") or {})
+        gw.hub.broadcast(sid, wire.state(session=sid, status=m.get("state", "running"),
+                                         params=m.get("params"), sim_time=m.get("sim_time"),
+                                         ref_seq=seq))
+    else:
+        client.send_ctrl(wire.error("bad_type", f"{t} is not accepted here", ref_t=t))

@@ -1,0 +1,238 @@
+"""The worker process: a Zenoh peer that hosts sessions and answers the gateways.
+
+Announces itself with a liveliness token (weldsph/worker/<id>) and answers a status queryable
+with its capacity; opens and closes sessions on request (rpc queryable); for each session it
+publishes snapshots, metrics and events, listens for torch poses, and answers control and
+key-frame queries. Contract: proto/bus.md.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import threading
+import time
+import uuid
+
+import zenoh
+
+from weldsph.bus import keys
+from weldsph.bus.messages import BusError, error, frame_attachment, ok, pack, unpack
+from weldsph.config import Settings, zenoh_config
+
+from .session import Session
+from .solver_adapter import ScenarioError
+from .torch import TorchPose
+
+log = logging.getLogger("weldsph.worker")
+
+
+class SessionPorts:
+    """The Zenoh entities of one session on this worker."""
+
+    def __init__(self, z: zenoh.Session, session: Session, worker: "Worker"):
+        sid = session.id
+        self.snapshot = z.declare_publisher(keys.session_snapshot(sid),
+                                            congestion_control=zenoh.CongestionControl.DROP)
+        self.metrics = z.declare_publisher(keys.session_metrics(sid))
+        self.event = z.declare_publisher(keys.session_event(sid),
+                                         congestion_control=zenoh.CongestionControl.BLOCK,
+                                         reliability=zenoh.Reliability.RELIABLE)
+        self.torch = z.declare_subscriber(keys.session_torch(sid),
+                                          lambda s: worker._on_torch(session, s))
+        self.control = z.declare_queryable(keys.session_control(sid),
+                                           lambda q: worker._on_control(session, q))
+        self.keyframe = z.declare_queryable(keys.session_keyframe(sid),
+                                            lambda q: worker._on_keyframe(session, q))
+
+    def close(self) -> None:
+        for entity in (self.torch, self.control, self.keyframe, self.snapshot, self.metrics,
+                       self.event):
+            try:
+                entity.undeclare()
+            except Exception:
+                pass
+
+
+class Worker:
+    def __init__(self, settings: Settings):
+        self.settings = settings
+        self.id = settings.worker_id or f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:6]}"
+        self.capacity = settings.worker_capacity
+        self.sessions: dict[str, Session] = {}
+        self.ports: dict[str, SessionPorts] = {}
+        self.ended: dict[str, dict] = {}       # results of sessions that ended on their own
+        self._lock = threading.Lock()
+        self.z: zenoh.Session | None = None
+
+    # ----------------------------------------------------------------------------- lifecycle
+    def start(self) -> "Worker":
+        s = self.settings
+        self.z = zenoh.open(zenoh_config(s.worker_listen, s.worker_connect))
+        self._status_q = self.z.declare_queryable(keys.worker_status(self.id), self._on_status)
+        self._rpc_q = self.z.declare_queryable(keys.worker_rpc(self.id), self._on_rpc)
+        self._token = self.z.liveliness().declare_token(keys.worker_alive(self.id))
+        log.info("worker %s up (capacity %d, listen %s, connect %s)", self.id, self.capacity,
+                 s.worker_listen, s.worker_connect)
+        return self
+
+    def close(self) -> None:
+        with self._lock:
+            sessions = list(self.sessions.values())
+        for sess in sessions:
+            sess.stop("worker_shutdown", "the worker is shutting down")
+        for sess in sessions:
+            sess.join(timeout=5)
+        if self.z is not None:
+            try:
+                self._token.undeclare()
+            except Exception:
+                pass
+            self.z.close()
+            self.z = None
+
+    def serve_forever(self, stop: threading.Event | None = None) -> None:
+        stop = stop or threading.Event()
+        while not stop.is_set():
+            stop.wait(1.0)
+
+    # ----------------------------------------------------------------------------- status
+    def status(self) -> dict:
+        with self._lock:
+            n = len(self.sessions)
+            sessions = sorted(self.sessions)
+        return {"worker": self.id, "capacity": self.capacity, "sessions": n,
+                "free": max(0, self.capacity - n), "session_ids": sessions,
+                "backend": self.settings.backend, "host": socket.gethostname()}
+
+    def _on_status(self, q: zenoh.Query) -> None:
+        q.reply(q.key_expr, ok(**self.status()))
+
+    # ----------------------------------------------------------------------------- rpc
+    def _on_rpc(self, q: zenoh.Query) -> None:
+        try:
+            msg = unpack(q.payload.to_bytes() if q.payload is not None else b"")
+            kind = msg["kind"]
+            if kind == "open":
+                q.reply(q.key_expr, ok(**self.open_session(
+                    str(msg["session"]), msg["spec"], msg.get("params") or {})))
+            elif kind == "close":
+                q.reply(q.key_expr, ok(**self.close_session(str(msg["session"]))))
+            else:
+                q.reply(q.key_expr, error("bad_request", f"unknown rpc {kind!r}"))
+        except BusError as exc:
+            q.reply(q.key_expr, error(exc.code, exc.message))
+        except (KeyError, TypeError) as exc:
+            q.reply(q.key_expr, error("bad_request", f"missing or bad field: {exc}"))
+        except Exception as exc:
+            log.exception("rpc failed")
+            q.reply(q.key_expr, error("internal_error", f"{type(exc).__name__}: {exc}"))
+
+    def open_session(self, sid: str, spec: dict, params: dict) -> dict:
+        with self._lock:
+            if sid in self.sessions:
+                return {"session": sid, "worker": self.id, "existing": True}
+            if len(self.sessions) >= self.capacity:
+                raise BusError("full", f"worker {self.id} is at capacity ({self.capacity})")
+        from weldsph.solver import SolverError
+        s = self.settings
+        try:
+            session = Session(sid, spec, params, backend=s.backend, publish=None,
+                              snapshot_hz=s.snapshot_hz, metrics_hz=s.metrics_hz,
+                              key_frame_interval_s=s.key_frame_interval_s,
+                              torch_delay_s=s.torch_delay_s, on_end=self._on_session_end,
+                              worker_id=self.id)
+        except (ScenarioError, SolverError, ValueError) as exc:
+            raise BusError("bad_scenario", str(exc)) from None
+        ports = SessionPorts(self.z, session, self)
+        session.publish = lambda kind, payload, key=None, frame=None, base=None: self._publish(
+            ports, kind, payload, key, frame, base)
+        with self._lock:
+            self.sessions[sid] = session
+            self.ports[sid] = ports
+        session.start()
+        return {"session": sid, "worker": self.id, "particles": session.adapter.count,
+                "box": [session.adapter.box_lo.tolist(), session.adapter.box_hi.tolist()]}
+
+    def close_session(self, sid: str) -> dict:
+        with self._lock:
+            session = self.sessions.get(sid)
+        if session is None:
+            if sid in self.ended:
+                return {"results": self.ended[sid], "final_frame": None}
+            raise BusError("not_found", f"no session {sid} on worker {self.id}")
+        session.stop("stopped", "closed by the gateway")
+        session.join(timeout=10)
+        try:
+            final, _ = session.key_frame()
+        except Exception:
+            final = None
+        return {"results": session.results(), "final_frame": final}
+
+    def _on_session_end(self, session: Session) -> None:
+        with self._lock:
+            self.sessions.pop(session.id, None)
+            ports = self.ports.pop(session.id, None)
+            self.ended[session.id] = session.results()
+            while len(self.ended) > 256:
+                self.ended.pop(next(iter(self.ended)))
+        if ports is not None:
+            ports.close()
+        log.info("session %s ended: %s %s", session.id, session.end_reason, session.end_message)
+
+    def _publish(self, ports: SessionPorts, kind: str, payload, key, frame, base) -> None:
+        if kind == "snapshot":
+            ports.snapshot.put(payload, attachment=frame_attachment(key, frame, base))
+        elif kind == "metrics":
+            ports.metrics.put(pack("metrics", **payload))
+        elif kind == "event":
+            ports.event.put(pack("event", **payload))
+
+    # ----------------------------------------------------------------------------- per session
+    def _on_torch(self, session: Session, sample: zenoh.Sample) -> None:
+        try:
+            msg = unpack(sample.payload.to_bytes())
+            session.push_torch(TorchPose.from_message(msg["pose"], float(msg.get("rx", time.time()))))
+        except (BusError, KeyError, TypeError, ValueError) as exc:
+            log.warning("session %s: dropped a bad torch pose: %s", session.id, exc)
+
+    def _on_control(self, session: Session, q: zenoh.Query) -> None:
+        try:
+            msg = unpack(q.payload.to_bytes() if q.payload is not None else b"")
+            action = str(msg["action"])
+        except (BusError, KeyError) as exc:
+            q.reply(q.key_expr, error("bad_request", str(exc)))
+            return
+        if not session.is_alive():
+            q.reply(q.key_expr, error("ended", "session ended"))
+            return
+        # the session thread answers; the query stays open until it does (or times out)
+        def done(result: dict, q=q):
+            try:
+                if result.get("ok"):
+                    q.reply(q.key_expr, ok(**{k: v for k, v in result.items() if k != "ok"}))
+                else:
+                    q.reply(q.key_expr, error(result.get("code", "error"), result.get("message", "")))
+            finally:
+                q.drop()
+        session.command(action, msg.get("args") or {}, done)
+
+    def _on_keyframe(self, session: Session, q: zenoh.Query) -> None:
+        try:
+            data, frame_no = session.key_frame()
+            q.reply(q.key_expr, data, attachment=frame_attachment(True, frame_no))
+        except Exception as exc:
+            q.reply_err(error("unavailable", str(exc)))
+
+
+def run_worker(settings: Settings) -> None:
+    worker = Worker(settings).start()
+    print(f"weldsph worker {worker.id}: capacity {worker.capacity}, zenoh listen "
+          f"{settings.worker_listen} connect {settings.worker_connect}", flush=True)
+    try:
+        worker.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        worker.close()

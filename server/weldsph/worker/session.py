@@ -1,0 +1,273 @@
+"""One simulation session on a worker: its own thread, stepping in real time, publishing frames.
+
+Real time: while running, the session keeps its simulation time on its wall clock. Each tick
+(1/snapshot_hz) it advances the solver to where the wall clock says, in slices so that the torch
+pose is interpolated between slices, within a compute budget of one tick. When the solver cannot
+keep up, simulation time falls behind, the lag is forgotten rather than chased (no death spiral),
+and the metrics report the real-time factor it achieved. Errors end this session only, with an
+event that says why.
+"""
+
+from __future__ import annotations
+
+import collections
+import logging
+import queue
+import threading
+import time
+import traceback
+
+from .solver_adapter import SolverAdapter
+from .torch import TorchPose, TorchTrack
+
+log = logging.getLogger("weldsph.worker.session")
+
+SLICES_PER_TICK = 4         # torch interpolation points per tick
+MAX_LAG_S = 0.25            # simulation lag beyond this is dropped (reported through the RTF)
+
+
+class Command:
+    """A control command for the session thread; `done(result)` replies to whoever asked."""
+
+    def __init__(self, action: str, args: dict, done):
+        self.action, self.args, self.done = action, args, done
+
+
+class Session(threading.Thread):
+    def __init__(self, session_id: str, spec: dict, params: dict | None, *, backend: str,
+                 publish, snapshot_hz: float = 30.0, metrics_hz: float = 2.0,
+                 key_frame_interval_s: float = 2.0, torch_delay_s: float = 0.02,
+                 on_end=None, worker_id: str = ""):
+        super().__init__(name=f"session-{session_id}", daemon=True)
+        self.id = session_id
+        self.worker_id = worker_id
+        self.spec = spec
+        self.publish = publish          # publish(kind, payload, key=, frame=, base=)
+        self.on_end = on_end
+        self.tick = 1.0 / snapshot_hz
+        self.metrics_period = 1.0 / metrics_hz
+        self.key_interval = key_frame_interval_s
+        self.commands: queue.SimpleQueue[Command] = queue.SimpleQueue()
+        self.torch = TorchTrack(delay=torch_delay_s)
+        self._torch_in: queue.SimpleQueue[TorchPose] = queue.SimpleQueue()
+        self._halt = threading.Event()
+        self.running = True
+        self.state = "starting"
+        self.end_reason: str | None = None
+        self.end_message: str = ""
+        # build here, in the caller's thread: a scene that cannot be built fails the open request
+        self.adapter = SolverAdapter(spec, backend=backend, params=params)
+        self._new_encoder()
+        self.frame_no = 0
+        self.steps = 0
+        self.wall_started = time.time()
+        self._stats = collections.deque(maxlen=64)   # (wall, sim_time, steps, compute_s)
+        self._frames_sent = collections.deque(maxlen=64)
+        self.bytes_sent = 0
+        self._lock = threading.Lock()   # guards adapter use from key-frame queries
+        self.last_metrics: dict = {}
+
+    # ----------------------------------------------------------------------------- inputs
+    def push_torch(self, pose: TorchPose) -> None:
+        self._torch_in.put(pose)
+
+    def command(self, action: str, args: dict, done) -> None:
+        self.commands.put(Command(action, args, done))
+
+    def stop(self, reason: str = "stopped", message: str = "") -> None:
+        if self.end_reason is None:
+            self.end_reason, self.end_message = reason, message
+        self._halt.set()
+
+    # ----------------------------------------------------------------------------- frames
+    def _new_encoder(self):
+        from weldsph.protocol import SnapshotEncoder
+        self.encoder = SnapshotEncoder(self.adapter.box_lo, self.adapter.box_hi,
+                                       key_interval=max(1, round(self.key_interval / self.tick)))
+        self._need_key = True
+
+    def key_frame(self) -> tuple[bytes, int]:
+        """The state receivers hold now, as a key frame (late joiners, dropped deltas)."""
+        with self._lock:
+            if self.encoder.frame is None:
+                raise ValueError("no frame encoded yet")
+            return self.encoder.key_frame(), int(self.encoder.frame)
+
+    def _publish_frame(self, now: float) -> None:
+        with self._lock:
+            f = self.adapter.frame()
+            base = self.encoder.frame
+            self.frame_no += 1
+            data = self.encoder.encode(f.ids, f.positions, f.temperature, f.phase, f.material,
+                                       self.adapter.time, self.frame_no, key=self._need_key)
+            key = bool(self.encoder.last_info.get("key", True))
+        self._need_key = False
+        self.publish("snapshot", data, key=key, frame=self.frame_no,
+                     base=None if key else base)
+        self._frames_sent.append(now)
+        self.bytes_sent += len(data)
+
+    # ----------------------------------------------------------------------------- metrics
+    def metrics(self) -> dict:
+        now = time.time()
+        stats = list(self._stats)
+        rtf = step_ms = sps = None
+        if len(stats) >= 2:
+            (w0, s0, n0, _), (w1, s1, n1, _) = stats[0], stats[-1]
+            compute = sum(c for *_, c in stats[1:])
+            if w1 > w0:
+                rtf = (s1 - s0) / (w1 - w0)
+                sps = (n1 - n0) / (w1 - w0)
+            if n1 > n0:
+                step_ms = 1000.0 * compute / (n1 - n0)
+        frames = [t for t in self._frames_sent if t > now - 2.0]
+        fps = (len(frames) - 1) / (frames[-1] - frames[0]) if len(frames) > 2 else None
+        return {
+            "session": self.id, "worker": self.worker_id, "state": self.state,
+            "sim_time": self.adapter.time, "wall_time": now - self.wall_started,
+            "rtf": rtf if self.state == "running" else 0.0, "step_ms": step_ms,
+            "steps_per_s": sps, "steps": self.steps, "dt": self.adapter.dt,
+            "particles": self.adapter.count, "pool_size": self.adapter.pool_size(),
+            "torch_latency_ms": self.torch.latency_ms(),
+            "torch_forwarded": self.adapter.forwards_torch,
+            "snapshot_hz": fps, "frame": self.frame_no, "params": dict(self.adapter.params),
+        }
+
+    def results(self) -> dict:
+        m = self.metrics()
+        return {**m, "state": "ended", "reason": self.end_reason or "stopped",
+                "message": self.end_message, "torch": (self.adapter.torch.to_dict()
+                                                       if self.adapter.torch else None)}
+
+    # ----------------------------------------------------------------------------- commands
+    def _run_command(self, cmd: Command) -> None:
+        a = cmd.action
+        try:
+            if a == "pause":
+                self.running = False
+            elif a == "resume":
+                self.running = True
+            elif a == "reset":
+                with self._lock:
+                    self.adapter.build()
+                    self._new_encoder()
+                self.steps = 0
+                self._stats.clear()
+            elif a == "step":
+                n = int(cmd.args.get("n", 1))
+                if not 1 <= n <= 100000:
+                    raise ValueError("n must be in [1, 100000]")
+                self.running = False
+                t0 = time.perf_counter()
+                with self._lock:
+                    self.adapter.step(n)
+                self.steps += n
+                self._stats.append((time.time(), self.adapter.time, self.steps,
+                                    time.perf_counter() - t0))
+                self._publish_frame(time.time())
+            elif a == "params":
+                self.adapter.set_process(cmd.args.get("params", {}))
+            elif a == "torch":
+                self._torch_in.put(TorchPose.from_message(cmd.args, time.time()))
+            elif a == "metrics":
+                pass
+            else:
+                raise ValueError(f"unknown control action {a!r}")
+            self.state = "running" if self.running else "paused"
+            cmd.done({"ok": True, "metrics": self.metrics()})
+        except ValueError as exc:
+            cmd.done({"ok": False, "code": "bad_request", "message": str(exc)})
+
+    # ----------------------------------------------------------------------------- loop
+    def run(self) -> None:
+        from weldsph.solver import SolverError
+        try:
+            self._loop()
+        except SolverError as exc:
+            self.stop("solver_error", str(exc))
+        except Exception as exc:  # the session ends; the worker and other sessions go on
+            log.error("session %s crashed:\n%s", self.id, traceback.format_exc())
+            self.stop("internal_error", f"{type(exc).__name__}: {exc}")
+        finally:
+            self.state = "ended"
+            if self.end_reason is None:
+                self.end_reason = "stopped"
+            while True:  # answer any command still queued
+                try:
+                    self.commands.get_nowait().done(
+                        {"ok": False, "code": "ended", "message": "session ended"})
+                except queue.Empty:
+                    break
+            try:
+                self.publish("event", {"event": "ended", "reason": self.end_reason,
+                                       "message": self.end_message, "results": self.results()})
+            finally:
+                if self.on_end:
+                    self.on_end(self)
+
+    def _drain_inputs(self) -> None:
+        while True:
+            try:
+                self.torch.push(self._torch_in.get_nowait())
+            except queue.Empty:
+                break
+        while True:
+            try:
+                self._run_command(self.commands.get_nowait())
+            except queue.Empty:
+                break
+
+    def _loop(self) -> None:
+        self.state = "running"
+        anchor_wall, anchor_sim = time.time(), self.adapter.time
+        was_running = True
+        next_tick = time.monotonic()
+        next_metrics = time.monotonic()
+        self._stats.append((time.time(), self.adapter.time, self.steps, 0.0))
+        while not self._halt.is_set():
+            self._drain_inputs()
+            now = time.time()
+            if self.running and not was_running:
+                anchor_wall, anchor_sim = now, self.adapter.time   # resume: no catch-up
+            was_running = self.running
+            if self.running:
+                target = anchor_sim + (now - anchor_wall)
+                lag = target - self.adapter.time
+                if lag > MAX_LAG_S:       # cannot keep up: forget the debt, report the RTF
+                    anchor_wall, anchor_sim = now, self.adapter.time
+                    lag = self.tick
+                if lag > 0:
+                    self._advance(lag, deadline=time.perf_counter() + 0.9 * self.tick)
+            self._publish_frame(time.time())
+            mono = time.monotonic()
+            if mono >= next_metrics:
+                self.last_metrics = self.metrics()
+                self.publish("metrics", self.last_metrics)
+                next_metrics = mono + self.metrics_period
+            next_tick += self.tick
+            delay = next_tick - time.monotonic()
+            if delay > 0:
+                self._halt.wait(delay)
+            else:
+                next_tick = time.monotonic()      # overran: start the next tick now
+
+    def _advance(self, duration: float, deadline: float) -> None:
+        """Advance by `duration` in slices, applying the interpolated torch pose before each."""
+        t0 = time.perf_counter()
+        start_sim = self.adapter.time
+        wall0 = time.time()
+        steps = 0
+        for i in range(SLICES_PER_TICK):
+            # slice i covers the wall-clock interval the simulation is catching up on
+            pose = self.torch.pose_at(wall0 - duration + duration * i / SLICES_PER_TICK)
+            if pose is not None:
+                self.adapter.apply_torch(pose)
+            remaining = start_sim + duration * (i + 1) / SLICES_PER_TICK - self.adapter.time
+            if remaining > 0:
+                with self._lock:
+                    steps += self.adapter.advance(remaining)
+            if time.perf_counter() > deadline:
+                break
+        self.steps += steps
+        self._stats.append((time.time(), self.adapter.time, self.steps,
+                            time.perf_counter() - t0))

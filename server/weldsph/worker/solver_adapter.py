@@ -1,0 +1,212 @@
+"""The one place where a session meets the solver.
+
+A session stores its scenario, process parameters and torch pose here, and this module forwards
+to the solver what the solver supports. Today that is the fluid core (scene building, stepping,
+field export); the welding physics adds the torch and the process parameters, and this adapter
+forwards them as soon as the solver offers them (set_torch / set_process), without any change to
+the session loop, the bus or the gateway.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+
+AMBIENT_K = 293.15        # temperature reported for scenes without heat
+PHASE_LIQUID = 2          # protocol phase code (proto/schema.json snapshot.phase)
+
+
+class ScenarioError(ValueError):
+    """A scenario the worker cannot build (unknown builder, welding not available yet...)."""
+
+
+def solver_module():
+    from weldsph import solver  # imported lazily: the gateway never needs the native module
+    return solver
+
+
+def validate_process(changes: dict, current: dict | None = None) -> dict:
+    """Process parameters after applying `changes` to `current` (a preset when None).
+
+    The welding module's ProcessParams is the one definition of the parameters and their ranges;
+    changing `process` starts from that process's preset. Raises ValueError with a clear message.
+    """
+    from weldsph.welding.process import ProcessError, ProcessParams, preset
+
+    changes = dict(changes or {})
+    if "process" in changes or current is None:
+        try:
+            base = dataclasses.asdict(preset(changes.get("process", "GMAW")))
+        except ProcessError as exc:
+            raise ValueError(str(exc)) from None
+    else:
+        base = dict(current)
+    known = set(base)
+    unknown = set(changes) - known
+    if unknown:
+        raise ValueError(f"unknown process parameter(s) {sorted(unknown)}; known: {sorted(known)}")
+    merged = {**base, **changes}
+    try:
+        return dataclasses.asdict(ProcessParams(**merged))
+    except (ProcessError, TypeError) as exc:
+        raise ValueError(str(exc)) from None
+
+
+def build_scene(spec: dict):
+    """A solver Scene from a runnable scenario spec (see proto/bus.md, 'scenario spec')."""
+    solver = solver_module()
+    kind = spec.get("kind")
+    if kind == "fluid":
+        if "scene" in spec:
+            return solver.Scene.from_dict(spec["scene"])
+        builder = spec.get("builder", "dam_break")
+        make = getattr(solver.Scene, builder, None)
+        if builder.startswith("_") or make is None:
+            raise ScenarioError(f"unknown fluid scene builder {builder!r}")
+        return make(**spec.get("args", {}))
+    if kind == "weld":
+        try:
+            from weldsph import welding  # lands with the welding physics
+        except ImportError:
+            raise ScenarioError("welding scenarios are stored and validated, but the welding "
+                                "physics is not available in this build yet") from None
+        build = getattr(welding, "build_scene", None)
+        if build is None:
+            raise ScenarioError("this build's welding module has no build_scene(spec)")
+        return build(spec)
+    raise ScenarioError(f"unknown scenario kind {kind!r}")
+
+
+def scene_box(scene, sim) -> tuple[np.ndarray, np.ndarray]:
+    """The scene's domain box (min, max) in m; the snapshot codec quantises against it."""
+    for getter in (lambda: scene.to_dict()["domain"], lambda: scene.domain,
+                   lambda: scene.as_dict()["domain"]):
+        try:
+            dom = getter()
+        except Exception:
+            continue
+        if isinstance(dom, dict) and "min" in dom and "max" in dom:
+            return (np.asarray(dom["min"], dtype=np.float64),
+                    np.asarray(dom["max"], dtype=np.float64))
+        lo, hi = getattr(dom, "min", None), getattr(dom, "max", None)
+        if lo is not None and hi is not None:
+            return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    pos = sim.get("position")
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    pad = 0.1 * float(np.max(hi - lo)) + 1e-3
+    return lo - pad, hi + pad
+
+
+@dataclasses.dataclass
+class Frame:
+    """Fields for one snapshot, in particle-id order."""
+    ids: np.ndarray
+    positions: np.ndarray            # (N,3) uint16 quantised against the box, or float32 m
+    temperature: np.ndarray | None
+    phase: np.ndarray | None
+    material: np.ndarray | int
+
+
+class SolverAdapter:
+    """Owns one session's Simulation and everything the session applies to it."""
+
+    def __init__(self, spec: dict, backend: str = "auto", params: dict | None = None):
+        self.spec = spec
+        self.backend = backend
+        self.params = validate_process(params or {})
+        self.torch = None
+        self.build()
+
+    # lifecycle ---------------------------------------------------------------------------
+    def build(self) -> None:
+        solver = solver_module()
+        self.scene = build_scene(self.spec)
+        self.sim = solver.Simulation(self.scene, backend=self.backend)
+        self.box_lo, self.box_hi = scene_box(self.scene, self.sim)
+        self._forward_process()
+        if self.torch is not None:
+            self.apply_torch(self.torch)
+
+    # inputs --------------------------------------------------------------------------------
+    def set_process(self, params: dict) -> dict:
+        self.params = validate_process(params, self.params)
+        self._forward_process()
+        return dict(self.params)
+
+    def _forward_process(self) -> None:
+        setter = getattr(self.sim, "set_process", None)
+        if setter is not None:
+            setter(**self.params)
+
+    def apply_torch(self, pose) -> None:
+        self.torch = pose
+        setter = getattr(self.sim, "set_torch", None)
+        if setter is not None:
+            setter(tip=pose.tip, axis=pose.axis, arc=bool(pose.arc))
+
+    @property
+    def forwards_torch(self) -> bool:
+        return hasattr(self.sim, "set_torch")
+
+    # stepping ------------------------------------------------------------------------------
+    def advance(self, duration: float) -> int:
+        return int(self.sim.advance(duration))
+
+    def step(self, n: int) -> int:
+        self.sim.step(int(n))
+        return int(n)
+
+    @property
+    def time(self) -> float:
+        return float(self.sim.time)
+
+    @property
+    def dt(self) -> float:
+        return float(self.sim.dt)
+
+    @property
+    def count(self) -> int:
+        return int(self.sim.count)
+
+    # outputs -------------------------------------------------------------------------------
+    def _field(self, name):
+        try:
+            return self.sim.get(name)
+        except Exception:
+            return None
+
+    def frame(self) -> Frame:
+        ids = self.sim.get("id")
+        export = getattr(self.sim, "export_quantized", None)
+        if export is not None:
+            positions = export(self.box_lo.astype(np.float32), self.box_hi.astype(np.float32))
+        else:
+            positions = self.sim.get("position")
+        n = len(ids)
+        temperature = self._field("temperature")
+        phase = self._field("phase")
+        material = self._field("material")
+        # A scene without heat (the fluid core) is isothermal liquid of one material.
+        if temperature is None:
+            temperature = np.full(n, AMBIENT_K, dtype=np.float32)
+        if phase is None:
+            phase = np.full(n, PHASE_LIQUID, dtype=np.uint8)
+        if material is None:
+            material = 0
+        return Frame(ids=ids, positions=positions, temperature=temperature, phase=phase,
+                     material=material)
+
+    def pool_size(self, frame: Frame | None = None) -> int | None:
+        """Molten particles (phase: liquid or mushy) where the solver has a phase field."""
+        phase = self._field("phase")
+        if phase is None:
+            return None
+        return int(np.count_nonzero(np.asarray(phase) > 0))
+
+    def timings(self) -> dict:
+        try:
+            return dict(self.sim.timings())
+        except Exception:
+            return {}
