@@ -91,6 +91,13 @@ class KeyframePath:
     def duration(self) -> float:
         return float(self.times[-1])
 
+    @property
+    def arc_time(self) -> float:
+        """Total time with the arc on [s] (what the filler capacity is reserved for)."""
+        if len(self.times) < 2:
+            return 0.0
+        return float(np.sum(np.diff(self.times)[self.arc]))
+
     def _segment(self, t: np.ndarray):
         j = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, max(len(self.times) - 2, 0))
         if len(self.times) == 1:
@@ -446,6 +453,9 @@ def path_from_spec(kind: str, params: dict, base_dir: Path | None = None) -> Key
             return HoldPath(**params)
         if kind == "polyline":
             return PolylinePath(**params)
+        if kind == "keyframes":
+            return KeyframePath(params.pop("times", None), params.pop("points", None), params.pop("axes", None),
+                                params.pop("arc", None), **params)
         if kind in ("csv", "gcode"):
             file = params.pop("file", None)
             if file is None:
@@ -460,7 +470,7 @@ def path_from_spec(kind: str, params: dict, base_dir: Path | None = None) -> Key
             return read_gcode_path(f, **params)
     except TypeError as exc:
         raise PathError(f"path kind '{kind}': {exc}") from None
-    raise PathError(f"unknown path kind {kind!r}; known: straight, weave, hold, polyline, csv, gcode")
+    raise PathError(f"unknown path kind {kind!r}; known: straight, weave, hold, polyline, keyframes, csv, gcode")
 
 
 __all__: Sequence[str] = (

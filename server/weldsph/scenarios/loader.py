@@ -1,0 +1,362 @@
+"""Scenario files: load, validate and build.
+
+A scenario is a TOML file with the sections below (SI units; see the built-ins beside this file):
+
+  name, description            strings
+  [scene]     spacing, coarse_spacing, domain_min, domain_max, capacity ("auto" or int),
+              duration (s; default: the path's), ambient_temperature (K), gravity (m/s^2)
+  [physics]   heat, surface_tension, marangoni, filler (booleans; what passes the scene needs)
+  [workpiece] builder, material, params = {...}, clamp (bool)
+  [table]     enabled, material, layers, margin (m), conducts_heat, hole = [[x0, y0], [x1, y1]]
+  [process]   preset, filler_material, overrides = {...}
+  [arc]       pool_width + pool_depth (+ rear_factor), or a, b, c_f, c_r, f_f, f_r
+  [path]      kind, params = {...}
+  [output]    snapshot_interval (s), fields, folder
+
+load_scenario(name_or_path, spacing=None, coarse=False) validates everything it can without
+building particles (unknown keys, types, ranges) and returns a Scenario; Scenario.build()
+makes the particle arrays and the torch path (and checks they fit the domain and the capacity).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..welding import goldak as gk
+from ..welding import workpieces as wp
+from ..welding.filler import filler_particles_needed
+from ..welding.lookup import pack_tables
+from ..welding.materials import Material, MaterialError, get_material
+from ..welding.meshfill import mesh_part
+from ..welding.paths import KeyframePath, PathError, path_from_spec
+from ..welding.process import ProcessError, ProcessParams, preset
+
+SCENARIO_DIR = Path(__file__).resolve().parent
+OUTPUT_FIELDS = ("temperature", "phase", "velocity", "material_id", "enthalpy", "liquid_fraction",
+                 "density", "pressure", "fixed", "part_id")
+
+
+class ScenarioError(ValueError):
+    """A scenario file is malformed or asks for something impossible (message names the key)."""
+
+
+# section -> {key: (type(s), required)}
+_SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], bool]]] = {
+    "": {"name": ((str,), True), "description": ((str,), False), "scene": ((dict,), True),
+         "physics": ((dict,), False), "workpiece": ((dict,), True), "table": ((dict,), False),
+         "process": ((dict,), True), "arc": ((dict,), False), "path": ((dict,), True), "output": ((dict,), False)},
+    "scene": {"spacing": ((float, int), True), "coarse_spacing": ((float, int), False),
+              "domain_min": ((list,), True), "domain_max": ((list,), True), "capacity": ((str, int), False),
+              "duration": ((float, int), False), "ambient_temperature": ((float, int), False),
+              "gravity": ((list,), False)},
+    "physics": {"heat": ((bool,), False), "surface_tension": ((bool,), False), "marangoni": ((bool,), False),
+                "filler": ((bool,), False)},
+    "workpiece": {"builder": ((str,), True), "material": ((str,), True), "params": ((dict,), True),
+                  "clamp": ((bool,), False)},
+    "table": {"enabled": ((bool,), False), "material": ((str,), False), "layers": ((int,), False),
+              "margin": ((float, int), False), "conducts_heat": ((bool,), False), "hole": ((list,), False)},
+    "process": {"preset": ((str,), True), "filler_material": ((str,), False), "overrides": ((dict,), False)},
+    "arc": {"pool_width": ((float, int), False), "pool_depth": ((float, int), False),
+            "rear_factor": ((float, int), False), "a": ((float, int), False), "b": ((float, int), False),
+            "c_f": ((float, int), False), "c_r": ((float, int), False), "f_f": ((float, int), False),
+            "f_r": ((float, int), False)},
+    "path": {"kind": ((str,), True), "params": ((dict,), True)},
+    "output": {"snapshot_interval": ((float, int), False), "fields": ((list,), False), "folder": ((str,), False)},
+}
+
+BUILDERS = {
+    "butt_bars": wp.butt_bars,
+    "v_groove": wp.v_groove,
+    "t_joint": wp.t_joint,
+    "lap_joint": wp.lap_joint,
+    "plate": wp.plate,
+    "mesh": None,  # handled by _build_mesh (file relative to the scenario)
+}
+
+
+def _check_section(section: str, table: dict, where: str) -> None:
+    schema = _SCHEMA[section]
+    for key, value in table.items():
+        if key not in schema:
+            close = difflib.get_close_matches(key, schema, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            label = f"[{section}] " if section else ""
+            raise ScenarioError(f"{where}: unknown key {label}'{key}'{hint}; allowed: {sorted(schema)}")
+        types, _ = schema[key]
+        ok = isinstance(value, types) and not (isinstance(value, bool) and bool not in types)
+        if not ok:
+            label = f"{section}.{key}" if section else key
+            raise ScenarioError(f"{where}: {label} must be {' or '.join(t.__name__ for t in types)}, "
+                                f"got {type(value).__name__} {value!r}")
+    for key, (_, required) in schema.items():
+        if required and key not in table:
+            label = f"[{section}] " if section else ""
+            raise ScenarioError(f"{where}: missing required key {label}'{key}'")
+
+
+def _in_range(where: str, name: str, v: float, lo: float, hi: float, unit: str) -> float:
+    if not (math.isfinite(v) and lo <= v <= hi):
+        raise ScenarioError(f"{where}: {name} = {v} {unit} out of range [{lo}, {hi}] {unit}")
+    return float(v)
+
+
+def _vec3(where: str, name: str, v) -> np.ndarray:
+    if not (isinstance(v, list) and len(v) == 3 and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+        raise ScenarioError(f"{where}: {name} must be a list of 3 numbers (m), got {v!r}")
+    a = np.asarray(v, dtype=np.float64)
+    if not np.all(np.isfinite(a)) or np.any(np.abs(a) > 10.0):
+        raise ScenarioError(f"{where}: {name} = {v} must be finite and within +-10 m")
+    return a
+
+
+@dataclass
+class Body:
+    """What the solver's Body(kind, positions, material, ...) is built from."""
+    kind: str               # "solid" (workpiece: melts, flows) or "boundary" (table: fixed, Akinci)
+    name: str
+    particles: wp.ParticleSet
+    conducts_heat: bool = True
+
+
+@dataclass
+class BuiltScenario:
+    name: str
+    spacing: float
+    domain_min: np.ndarray
+    domain_max: np.ndarray
+    capacity: int
+    duration: float
+    ambient_temperature: float
+    gravity: np.ndarray
+    physics: dict[str, bool]
+    bodies: list[Body]
+    path: KeyframePath
+    process: ProcessParams
+    goldak: gk.GoldakParams
+    filler_material: Material
+    materials: dict[int, Material]
+    filler_reserve: int
+    output: dict[str, Any]
+    mesh_repairs: list[str] = field(default_factory=list)
+
+    @property
+    def particle_count(self) -> int:
+        return sum(len(b.particles) for b in self.bodies)
+
+    def body(self, name: str) -> Body:
+        for b in self.bodies:
+            if b.name == name:
+                return b
+        raise ScenarioError(f"scenario {self.name!r} has no body {name!r}; bodies: {[b.name for b in self.bodies]}")
+
+    def material_tables(self, size: int = 256):
+        """(headers, columns) lookup tables of every material used, indexed by material id."""
+        return pack_tables(list(self.materials.values()), size)
+
+
+@dataclass
+class Scenario:
+    name: str
+    source: Path
+    config: dict
+    spacing: float
+    process: ProcessParams
+    filler_material: Material
+    goldak: gk.GoldakParams
+
+    def build(self) -> BuiltScenario:
+        where = str(self.source)
+        cfg = self.config
+        scene = cfg["scene"]
+        h = self.spacing
+        dmin = _vec3(where, "scene.domain_min", scene["domain_min"])
+        dmax = _vec3(where, "scene.domain_max", scene["domain_max"])
+        work = cfg["workpiece"]
+        wmat = get_material(work["material"])
+        repairs: list[str] = []
+        try:
+            if work["builder"] == "mesh":
+                parts, repairs = self._build_mesh(work, h, wmat)
+            else:
+                params = dict(work["params"])
+                parts = BUILDERS[work["builder"]](spacing=h, material=wmat, **params)
+        except TypeError as exc:
+            raise ScenarioError(f"{where}: [workpiece] params for builder '{work['builder']}': {exc}") from None
+        except (wp.WorkpieceError, MaterialError) as exc:
+            raise ScenarioError(f"{where}: [workpiece]: {exc}") from None
+        if not work.get("clamp", True):
+            parts.fixed[:] = False
+        bodies = [Body("solid", "workpiece", parts)]
+        materials = {wmat.id: wmat, self.filler_material.id: self.filler_material}
+
+        tcfg = cfg.get("table", {})
+        if tcfg.get("enabled", False):
+            tmat = get_material(tcfg.get("material", work["material"]))
+            materials[tmat.id] = tmat
+            layers = tcfg.get("layers", 3)
+            if not 1 <= layers <= 20:
+                raise ScenarioError(f"{where}: table.layers = {layers} out of range [1, 20]")
+            margin = _in_range(where, "table.margin", tcfg.get("margin", 0.003), 0.0, 1.0, "m")
+            lo = parts.positions.min(axis=0) - 0.5 * h
+            hi = parts.positions.max(axis=0) + 0.5 * h
+            hole = tcfg.get("hole")
+            if hole is not None:
+                if not (len(hole) == 2 and all(isinstance(c, list) and len(c) == 2 for c in hole)):
+                    raise ScenarioError(f"{where}: table.hole must be [[x0, y0], [x1, y1]] (m), got {hole!r}")
+            base_z = float(lo[2])
+            table = wp.table((lo[0] - margin, lo[1] - margin, base_z - layers * h),
+                             (hi[0] + margin, hi[1] + margin, base_z), h, tmat, hole=hole)
+            bodies.append(Body("boundary", "table", table, conducts_heat=tcfg.get("conducts_heat", True)))
+
+        path = self._build_path(where)
+        duration = float(scene.get("duration", path.duration))
+        _in_range(where, "scene.duration", duration, 1e-3, 3600.0, "s")
+
+        for b in bodies:
+            p = b.particles.positions
+            if np.any(p < dmin) or np.any(p > dmax):
+                raise ScenarioError(f"{where}: body '{b.name}' extends outside the scene domain "
+                                    f"{dmin.tolist()}..{dmax.tolist()} (particles span "
+                                    f"{p.min(axis=0).tolist()}..{p.max(axis=0).tolist()})")
+        t = np.linspace(0.0, path.duration, 200)
+        tips = path.pose(t)[0]
+        if np.any(tips < dmin) or np.any(tips > dmax):
+            raise ScenarioError(f"{where}: the torch path leaves the scene domain {dmin.tolist()}..{dmax.tolist()}")
+
+        physics = {"heat": True, "surface_tension": True, "marangoni": True, "filler": self.process.filler != "none"}
+        physics.update(cfg.get("physics", {}))
+        if physics["filler"] and self.process.filler == "none":
+            raise ScenarioError(f"{where}: physics.filler = true but process '{self.process.process}' has filler = 'none'")
+        reserve = 0
+        if physics["filler"]:
+            reserve = filler_particles_needed(self.process, h, min(path.arc_time, duration))
+        n = sum(len(b.particles) for b in bodies)
+        cap = scene.get("capacity", "auto")
+        if cap == "auto":
+            capacity = n + reserve
+        elif isinstance(cap, int) and not isinstance(cap, bool):
+            if cap < n + reserve:
+                raise ScenarioError(f"{where}: scene.capacity = {cap} is too small: {n} workpiece/table particles "
+                                    f"+ {reserve} filler particles for {path.arc_time:.3g} s of arc need {n + reserve}")
+            capacity = cap
+        else:
+            raise ScenarioError(f"{where}: scene.capacity must be \"auto\" or an integer, got {cap!r}")
+
+        out = {"snapshot_interval": 0.05, "fields": ["temperature", "phase", "velocity", "material_id"],
+               "folder": f"out/{self.name}"}
+        out.update(cfg.get("output", {}))
+        _in_range(where, "output.snapshot_interval", float(out["snapshot_interval"]), 1e-4, 60.0, "s")
+        bad = [f for f in out["fields"] if f not in OUTPUT_FIELDS]
+        if bad:
+            raise ScenarioError(f"{where}: output.fields {bad} unknown; choose from {list(OUTPUT_FIELDS)}")
+        gravity = _vec3(where, "scene.gravity", scene.get("gravity", [0.0, 0.0, -9.81]))
+        ambient = _in_range(where, "scene.ambient_temperature", float(scene.get("ambient_temperature", 293.15)),
+                            1.0, 1000.0, "K")
+        return BuiltScenario(self.name, h, dmin, dmax, capacity, duration, ambient, gravity, physics, bodies, path,
+                             self.process, self.goldak, self.filler_material, materials, reserve, out, repairs)
+
+    def _build_mesh(self, work: dict, h: float, mat: Material):
+        params = dict(work["params"])
+        file = params.pop("file", None)
+        if not isinstance(file, str):
+            raise ScenarioError(f"{self.source}: builder 'mesh' needs params.file = '<mesh path>'")
+        f = Path(file)
+        if not f.is_absolute():
+            f = self.source.parent / f
+        ps, fill = mesh_part(f, h, mat, **params)
+        return ps, fill.repairs
+
+    def _build_path(self, where: str) -> KeyframePath:
+        pcfg = self.config["path"]
+        try:
+            return path_from_spec(pcfg["kind"], pcfg["params"], base_dir=self.source.parent)
+        except PathError as exc:
+            raise ScenarioError(f"{where}: [path]: {exc}") from None
+
+
+def list_scenarios() -> list[str]:
+    """Names of the built-in scenarios (the TOML files beside this module)."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def _resolve(name_or_path) -> Path:
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise ScenarioError(f"scenario file not found: {p}")
+        return p.resolve()
+    builtin = SCENARIO_DIR / f"{name_or_path}.toml"
+    if builtin.is_file():
+        return builtin
+    raise ScenarioError(f"unknown scenario {str(name_or_path)!r}; built-ins: {list_scenarios()} (or give a .toml path)")
+
+
+def load_scenario(name_or_path, spacing: float | None = None, coarse: bool = False) -> Scenario:
+    """Reads and validates a scenario (built-in name or .toml path). `spacing` overrides the
+    particle spacing; `coarse=True` uses scene.coarse_spacing (for tests and quick runs)."""
+    path = _resolve(name_or_path)
+    where = str(path)
+    try:
+        with open(path, "rb") as fh:
+            cfg = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{where}: not valid TOML: {exc}") from None
+    _check_section("", cfg, where)
+    for section in _SCHEMA:
+        if section and section in cfg:
+            _check_section(section, cfg[section], where)
+    scene = cfg["scene"]
+    h = float(scene["spacing"])
+    if coarse:
+        h = float(scene.get("coarse_spacing", 2.0 * h))
+    if spacing is not None:
+        h = float(spacing)
+    _in_range(where, "spacing", h, 5e-5, 5e-3, "m")
+    dmin = _vec3(where, "scene.domain_min", scene["domain_min"])
+    dmax = _vec3(where, "scene.domain_max", scene["domain_max"])
+    if np.any(dmax <= dmin):
+        raise ScenarioError(f"{where}: scene.domain_max {dmax.tolist()} must exceed domain_min {dmin.tolist()} on every axis")
+
+    work = cfg["workpiece"]
+    if work["builder"] not in BUILDERS:
+        raise ScenarioError(f"{where}: unknown workpiece builder {work['builder']!r}; known: {sorted(BUILDERS)}")
+    try:
+        get_material(work["material"])
+    except MaterialError as exc:
+        raise ScenarioError(f"{where}: workpiece.material: {exc}") from None
+
+    pc = cfg["process"]
+    try:
+        process = preset(pc["preset"], **pc.get("overrides", {}))
+    except (ProcessError, TypeError) as exc:
+        raise ScenarioError(f"{where}: [process]: {exc}") from None
+    try:
+        filler_material = get_material(pc.get("filler_material", work["material"]))
+    except MaterialError as exc:
+        raise ScenarioError(f"{where}: process.filler_material: {exc}") from None
+
+    arc = cfg.get("arc", {})
+    try:
+        explicit = [k for k in ("a", "b", "c_f", "c_r", "f_f", "f_r") if k in arc]
+        if explicit:
+            if len(explicit) != 6 or "pool_width" in arc or "pool_depth" in arc:
+                raise ScenarioError(f"{where}: [arc] give either all of a, b, c_f, c_r, f_f, f_r or pool_width + pool_depth")
+            goldak = gk.GoldakParams(**{k: float(arc[k]) for k in explicit})
+        elif "pool_width" in arc or "pool_depth" in arc:
+            if not ("pool_width" in arc and "pool_depth" in arc):
+                raise ScenarioError(f"{where}: [arc] needs both pool_width and pool_depth")
+            goldak = gk.goldak_from_pool(float(arc["pool_width"]), float(arc["pool_depth"]),
+                                         float(arc.get("rear_factor", 2.0)))
+        else:
+            goldak = gk.default_goldak(process.process)
+    except gk.GoldakError as exc:
+        raise ScenarioError(f"{where}: [arc]: {exc}") from None
+    goldak = goldak.resolved(h)
+    return Scenario(str(cfg["name"]), path, cfg, h, process, filler_material, goldak)
