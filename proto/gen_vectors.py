@@ -225,8 +225,16 @@ def stream_inputs() -> list[dict]:
     t4 = list(t3)
     t4[3] = 7000.0  # above the temperature range: clamped to 6553.5 K
     frames.append(dict(ids=ids2, positions=p4, temperature=t4, phase=ph3, material=m2, sim_time=0.125, frame=4))
-    # 5: forced key frame (late joiner / key interval)
-    frames.append(dict(ids=ids2, positions=p4, temperature=t4, phase=ph3, material=m2, sim_time=0.15, frame=5,
+    # 5: one filler droplet appended (next id) while particle 4 heats: rows keep their index
+    ids5 = ids2 + [102]
+    p5 = p4 + [[0.001, 0.001, 0.013]]
+    t5 = t4 + [2200.0]
+    t5[1] += 50.0
+    ph5 = ph3 + [2]
+    m5 = m2 + [1]
+    frames.append(dict(ids=ids5, positions=p5, temperature=t5, phase=ph5, material=m5, sim_time=0.15, frame=5))
+    # 6: forced key frame (late joiner / key interval); frame numbers may skip
+    frames.append(dict(ids=ids5, positions=p5, temperature=t5, phase=ph5, material=m5, sim_time=0.2, frame=7,
                        key=True))
     return frames
 

@@ -140,7 +140,7 @@ class Snapshot:
     temperature: np.ndarray    # float32 (N,), K
     phase: np.ndarray          # uint8 (N,)
     material: np.ndarray       # uint8 (N,)
-    changed: np.ndarray | None  # rows whose values changed in place; None: the table was rebuilt
+    changed: np.ndarray | None  # rows changed in place or appended (sorted); None: rows shifted, all new
     n_removed: int = 0
     n_updated: int = 0
     n_added: int = 0
@@ -401,7 +401,7 @@ class SnapshotDecoder:
             raise ProtocolError("bad_snapshot", "phase code is not 0, 1 or 2")
 
         t = old
-        structural = n_rem > 0 or n_add > 0
+        n_before = old.n
         if n_rem:
             pos = np.searchsorted(t.ids, rem)
             if np.any(pos >= t.n) or np.any(t.ids[np.minimum(pos, t.n - 1)] != rem):
@@ -420,6 +420,7 @@ class SnapshotDecoder:
                 t.q[rows, axis] = planes.untemporal16(cols[axis], t.q[rows, axis])
             t.tq[rows] = planes.untemporal16(cols[3], t.tq[rows])
             t.phase[rows] = upd_phase
+        appended = True
         if n_add:
             if t.n and np.any(np.isin(add.ids, t.ids, assume_unique=True)):
                 raise ProtocolError("bad_snapshot", "delta adds particles that already exist")
@@ -427,13 +428,19 @@ class SnapshotDecoder:
                             np.concatenate([t.tq, add.tq]), np.concatenate([t.phase, add.phase]),
                             np.concatenate([t.material, add.material]))
             if t.n and add.ids[0] <= t.ids[-1]:   # not a plain append (filler gets the next ids)
+                appended = False
                 order = np.argsort(merged.ids, kind="stable")
                 merged = _Table(merged.ids[order], merged.q[order], merged.tq[order], merged.phase[order],
                                 merged.material[order])
             t = merged
         if t.n != f["n"]:
             raise ProtocolError("bad_snapshot", f"delta leaves {t.n} particles, header says {f['n']}")
-        return t, (None if structural else rows), (n_rem, n_upd, n_add)
+        # rows changed in place keep their index; a removal or an insertion shifts rows: None
+        if n_rem or not appended:
+            changed = None
+        else:
+            changed = np.concatenate([rows, np.arange(n_before, t.n)]) if n_add else rows
+        return t, changed, (n_rem, n_upd, n_add)
 
     def _snapshot(self, key: bool, changed, n_rem: int, n_upd: int, n_add: int) -> Snapshot:
         t = self._table
