@@ -70,4 +70,8 @@ def identify(store, token: str | None, session_id: str | None = None) -> Princip
         row = store.get_session(session_id)
         if row and matches(token, row["token_hash"]):
             return Principal("student", session_id)
+    # a student token of some other session: known, but it steers only its own
+    row = store.session_by_token_hash(digest(token))
+    if row is not None:
+        return Principal("student", row["id"])
     return None

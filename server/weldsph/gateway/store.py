@@ -24,6 +24,7 @@ CREATE TABLE IF NOT EXISTS sessions (
   id TEXT PRIMARY KEY, scenario_id TEXT NOT NULL, student TEXT NOT NULL, status TEXT NOT NULL,
   worker TEXT, token_hash TEXT NOT NULL, params TEXT NOT NULL, spec TEXT NOT NULL,
   created REAL NOT NULL, ended REAL, end_reason TEXT, end_message TEXT, metrics TEXT);
+CREATE INDEX IF NOT EXISTS sessions_token ON sessions(token_hash);
 CREATE TABLE IF NOT EXISTS results (
   session_id TEXT PRIMARY KEY, summary TEXT NOT NULL, final_frame BLOB, created REAL NOT NULL);
 """
@@ -112,6 +113,10 @@ class Store:
 
     def get_session(self, sid: str) -> dict | None:
         rows = self._exec("SELECT * FROM sessions WHERE id=?", (sid,))
+        return rows[0] if rows else None
+
+    def session_by_token_hash(self, token_hash: str) -> dict | None:
+        rows = self._exec("SELECT id FROM sessions WHERE token_hash=?", (token_hash,))
         return rows[0] if rows else None
 
     def list_sessions(self, status: str | None = None) -> list[dict]:

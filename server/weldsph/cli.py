@@ -1,0 +1,101 @@
+"""Command line: `weldsph <command>` (also `python -m weldsph.cli <command>`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _service_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--host", help="HTTP bind host (default 127.0.0.1)")
+    p.add_argument("--port", type=int, help="HTTP port (default 8000)")
+    p.add_argument("--allow-external", action="store_true",
+                   help="allow binding to a non-loopback host")
+    p.add_argument("--db", help="SQLite file (default var/weldsph.sqlite3)")
+    p.add_argument("--zenoh-port", type=int, help="Zenoh port of the embedded default (7447)")
+    p.add_argument("--backend", help="solver backend for the worker: auto, cpu, cuda")
+    p.add_argument("--capacity", type=int, help="sessions one worker hosts (32)")
+    p.add_argument("--log-level", default="info")
+
+
+def _settings(args):
+    from weldsph.config import Settings, check_bind_host
+    s = Settings.from_env(host=args.host, port=args.port, db_path=args.db,
+                          zenoh_port=args.zenoh_port, backend=args.backend,
+                          worker_capacity=args.capacity)
+    check_bind_host(s.host, args.allow_external)
+    return s
+
+
+def _logging(level: str) -> None:
+    import logging
+    logging.basicConfig(level=level.upper(), format="%(asctime)s %(name)s %(levelname)s %(message)s")
+
+
+def cmd_gateway(args) -> int:
+    from weldsph.gateway.server import run_gateway
+    _logging(args.log_level)
+    run_gateway(_settings(args), log_level=args.log_level)
+    return 0
+
+
+def cmd_worker(args) -> int:
+    from weldsph.worker.service import run_worker
+    _logging(args.log_level)
+    run_worker(_settings(args))
+    return 0
+
+
+def cmd_serve(args) -> int:
+    """Worker and gateway as two processes on the embedded default; stops both on exit."""
+    import subprocess
+    settings = _settings(args)
+    cmd = [sys.executable, "-m", "weldsph.cli", "worker", "--log-level", args.log_level]
+    for flag, value in (("--zenoh-port", args.zenoh_port), ("--backend", args.backend),
+                        ("--capacity", args.capacity)):
+        if value is not None:
+            cmd += [flag, str(value)]
+    worker = subprocess.Popen(cmd)
+    try:
+        from weldsph.gateway.server import run_gateway
+        _logging(args.log_level)
+        run_gateway(settings, log_level=args.log_level)
+    finally:
+        worker.terminate()
+        try:
+            worker.wait(10)
+        except subprocess.TimeoutExpired:
+            worker.kill()
+    return 0
+
+
+def cmd_console(args) -> int:
+    from weldsph.console import run_console
+    return run_console(args.session, url=args.url, token=args.token)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="weldsph")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, fn, doc in (("gateway", cmd_gateway, "REST + WebSocket gateway"),
+                          ("worker", cmd_worker, "simulation worker (Zenoh)"),
+                          ("serve", cmd_serve, "worker and gateway on the embedded default")):
+        p = sub.add_parser(name, help=doc)
+        _service_args(p)
+        p.set_defaults(func=fn)
+    p = sub.add_parser("console", help="interactive Python console bound to a live session")
+    p.add_argument("--session", required=True, help="session id")
+    p.add_argument("--url", default=None, help="gateway URL (default http://127.0.0.1:8000)")
+    p.add_argument("--token", default=None,
+                   help="instructor or student token (default: $WELDSPH_TOKEN)")
+    p.set_defaults(func=cmd_console)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args) or 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

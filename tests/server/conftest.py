@@ -1,0 +1,148 @@
+"""Fixtures of the service tests: everything on loopback, random free ports, torn down after."""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+if importlib.util.find_spec("weldsph") is None:
+    sys.path.insert(0, str(REPO / "server"))
+sys.path.insert(0, str(HERE))
+
+import stand_in_solver  # noqa: E402
+
+STAND_IN = stand_in_solver.install()
+
+from weldsph.config import Settings  # noqa: E402
+
+INSTRUCTOR = "instructor-token-for-tests"
+# a small fluid scene: a few hundred to a few thousand particles
+TINY = {"kind": "fluid", "name": "tiny dam break", "builder": "dam_break",
+        "args": {"spacing": 0.05}}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for(cond, timeout: float = 10.0, period: float = 0.05, what: str = "condition"):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = cond()
+        if value:
+            return value
+        time.sleep(period)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def make_settings(tmp: Path, **kw) -> Settings:
+    values = dict(port=free_port(), zenoh_port=free_port(), db_path=tmp / "weldsph.sqlite3",
+                  upload_dir=tmp / "uploads", instructor_token=INSTRUCTOR, backend="cpu",
+                  worker_capacity=40)
+    values.update(kw)
+    return Settings(**values)
+
+
+class UvicornThread:
+    """The gateway under a real uvicorn, in a thread of the test process."""
+
+    def __init__(self, settings: Settings):
+        import uvicorn
+        from weldsph.gateway.app import create_app
+        from weldsph.gateway.server import uvicorn_config
+        self.settings = settings
+        self.app = create_app(settings)
+        self.server = uvicorn.Server(uvicorn_config(settings, app=self.app, log_level="warning"))
+        self.thread = threading.Thread(target=self.server.run, daemon=True)
+
+    def start(self):
+        self.thread.start()
+        wait_for(lambda: self.server.started, 20, what="uvicorn start")
+        return self
+
+    def stop(self):
+        self.server.should_exit = True
+        self.thread.join(15)
+
+
+class Service:
+    def __init__(self, settings: Settings, gateway: UvicornThread, worker):
+        self.settings, self.gateway, self.worker = settings, gateway, worker
+        self.url = f"http://127.0.0.1:{settings.port}"
+        self.ws_url = f"ws://127.0.0.1:{settings.port}"
+        self.http = httpx.Client(base_url=self.url, timeout=20.0)
+        self.admin = {"Authorization": f"Bearer {INSTRUCTOR}"}
+
+    @property
+    def gw(self):
+        return self.gateway.app.state.gateway
+
+    def wait_worker(self):
+        wait_for(lambda: self.http.get("/api/health").json()["workers_alive"] > 0, 20,
+                 what="worker liveliness")
+
+    def create_session(self, scenario: str | None = None, **body) -> dict:
+        if scenario is None:
+            r = self.http.post("/api/scenarios", json=TINY, headers=self.admin)
+            assert r.status_code == 201, r.text
+            scenario = r.json()["id"]
+        r = self.http.post("/api/sessions", json={"scenario": scenario, **body},
+                           headers=self.admin)
+        assert r.status_code == 201, r.text
+        return r.json()
+
+
+@pytest.fixture
+def service(tmp_path):
+    """Gateway (uvicorn thread) and worker (Zenoh peer) in the test process, on loopback."""
+    from weldsph.worker.service import Worker
+    settings = make_settings(tmp_path)
+    worker = Worker(settings).start()
+    gateway = UvicornThread(settings).start()
+    svc = Service(settings, gateway, worker)
+    svc.wait_worker()
+    yield svc
+    svc.http.close()
+    gateway.stop()
+    worker.close()
+
+
+def spawn(args: list[str], tmp: Path, name: str, env: dict | None = None) -> subprocess.Popen:
+    """A service process (`weldsph <args>`) with its output in tmp/<name>.log."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1", **(env or {})}
+    log = open(tmp / f"{name}.log", "ab")
+    return subprocess.Popen([sys.executable, str(HERE / "run_with_solver.py"), *args],
+                            stdout=log, stderr=subprocess.STDOUT, env=env, cwd=str(REPO))
+
+
+def stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(5)
+
+
+def service_args(settings: Settings) -> list[str]:
+    return ["--port", str(settings.port), "--zenoh-port", str(settings.zenoh_port),
+            "--db", str(settings.db_path), "--backend", settings.backend,
+            "--capacity", str(settings.worker_capacity), "--log-level", "warning"]
+
+
+def service_env(settings: Settings) -> dict:
+    return {"WELDSPH_INSTRUCTOR_TOKEN": INSTRUCTOR, "WELDSPH_UPLOADS": str(settings.upload_dir)}
