@@ -90,8 +90,9 @@ class Simulation:
 def install() -> bool:
     """Register the stand-in as weldsph.solver when the real one cannot be imported."""
     try:
-        import weldsph.solver  # noqa: F401
-        return False
+        import weldsph.solver
+        if hasattr(weldsph.solver, "Simulation"):
+            return False
     except ImportError:
         pass
     import weldsph

@@ -14,8 +14,9 @@ class WsClient:
     def __init__(self, ws_url: str, session: str, role: str, token: str | None,
                  hello: bool = True):
         self.session = session
-        self.ws = connect(f"{ws_url}/ws/sessions/{session}", max_size=None, compression=None,
-                          open_timeout=10)
+        self._cm = connect(f"{ws_url}/ws/sessions/{session}", max_size=None, compression=None,
+                           open_timeout=10)
+        self.ws = self._cm.__enter__()
         self.decoder = SnapshotDecoder()
         self.frames = 0
         self.keys = 0
@@ -36,7 +37,7 @@ class WsClient:
         data = self.ws.recv(timeout=timeout)
         msg = decode_message(data, max_bytes=SNAPSHOT_MAX_BYTES)
         if msg.type == "snap":
-            self.decoder.apply(msg)
+            self.last = self.decoder.apply(msg)
             self.frames += 1
             self.keys += bool(msg["key"])
         return msg

@@ -23,15 +23,16 @@ CREATE TABLE IF NOT EXISTS meshes (
 CREATE TABLE IF NOT EXISTS sessions (
   id TEXT PRIMARY KEY, scenario_id TEXT NOT NULL, student TEXT NOT NULL, status TEXT NOT NULL,
   worker TEXT, token_hash TEXT NOT NULL, params TEXT NOT NULL, spec TEXT NOT NULL,
-  created REAL NOT NULL, ended REAL, end_reason TEXT, end_message TEXT, metrics TEXT);
+  created REAL NOT NULL, ended REAL, end_reason TEXT, end_message TEXT, metrics TEXT,
+  geometry TEXT);
 CREATE INDEX IF NOT EXISTS sessions_token ON sessions(token_hash);
 CREATE TABLE IF NOT EXISTS results (
   session_id TEXT PRIMARY KEY, summary TEXT NOT NULL, final_frame BLOB, created REAL NOT NULL);
 """
 
 SESSION_COLUMNS = ("id", "scenario_id", "student", "status", "worker", "token_hash", "params",
-                   "spec", "created", "ended", "end_reason", "end_message", "metrics")
-JSON_COLUMNS = {"params", "spec", "metrics", "summary", "info"}
+                   "spec", "created", "ended", "end_reason", "end_message", "metrics", "geometry")
+JSON_COLUMNS = {"params", "spec", "metrics", "summary", "info", "geometry"}
 
 
 def _row(cursor, row) -> dict:
@@ -51,6 +52,10 @@ class Store:
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.executescript(SCHEMA)
+        have = {r["name"] for r in self._db.execute("PRAGMA table_info(sessions)").fetchall()}
+        for column in SESSION_COLUMNS:       # files from an older version gain new columns
+            if column not in have:
+                self._db.execute(f"ALTER TABLE sessions ADD COLUMN {column} TEXT")
         self._lock = threading.Lock()
 
     def close(self) -> None:

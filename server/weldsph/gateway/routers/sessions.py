@@ -81,8 +81,7 @@ async def create_session(body: SessionCreate, gw: Gateway = Depends(gateway),
         raise bus_http_error(exc)
     geometry = {"box_lo": info["box"][0], "box_hi": info["box"][1],
                 "particles": info.get("particles", 0), "scenario_name": name}
-    gw.store.update_session(sid, status="running", metrics={"geometry": geometry})
-    gw.metrics[sid] = {"geometry": geometry}
+    gw.store.update_session(sid, status="running", geometry=geometry)
     return {**_out(gw, gw.store.get_session(sid)), "student_token": token}
 
 

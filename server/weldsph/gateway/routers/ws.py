@@ -91,8 +91,7 @@ async def session_stream(ws: WebSocket, session_id: str):
         await _refuse(ws, "unavailable", f"session ended ({row['end_reason']})",
                       CLOSE_NOT_FOUND)
         return
-    geo = (gw.metrics.get(session_id) or {}).get("geometry") or \
-        (row.get("metrics") or {}).get("geometry") or {}
+    geo = row.get("geometry") or {}
     try:
         await ws.send_bytes(wire.welcome(
             role=role, session=session_id, box_lo=geo.get("box_lo", [0, 0, 0]),

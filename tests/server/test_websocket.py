@@ -1,0 +1,171 @@
+"""WebSocket flows for student and observer, and every bad-input case."""
+
+from __future__ import annotations
+
+import time
+
+import msgpack
+import pytest
+from websockets.exceptions import ConnectionClosed
+
+from conftest import INSTRUCTOR, wait_for
+from wsclient import WsClient
+
+
+def _welcome(c: WsClient):
+    w = c.recv()
+    assert w.type == "welcome", w
+    st = c.recv()
+    assert st.type == "state"
+    return w, st
+
+
+def test_student_steers_and_watches(service):
+    s = service.create_session(student="Ada")
+    c = WsClient(service.ws_url, s["id"], "student", s["student_token"])
+    w, st = _welcome(c)
+    assert w["role"] == "student" and w["capacity"] > 0 and st["status"] == "running"
+    first = c.recv_until("snap")
+    assert first["key"] is True                       # a new client starts at a key frame
+    t_end = time.monotonic() + 1.0
+    while time.monotonic() < t_end:
+        c.pose((0.1 + 0.1 * (t_end - time.monotonic()), 0.1, 0.2))
+        c.recv(timeout=2)
+        time.sleep(0.01)
+    assert c.frames >= 15                            # ~30 Hz for a second
+    assert len(c.last.ids) == w["capacity"]
+    sess = service.worker.sessions[s["id"]]
+    wait_for(lambda: sess.torch.accepted > 10, 5, what="poses at the worker")
+    assert sess.adapter.torch is not None and sess.torch.latency_ms() is not None
+    seq = c.control("pause")
+    assert c.recv_until("state", ref_seq=seq)["status"] == "paused"
+    seq = c.control("set_params", params={"current": 230.0, "wire_feed": 0.12})
+    st = c.recv_until("state", ref_seq=seq)
+    assert st["params"]["current"] == 230.0 and st["params"]["wire_feed"] == 0.12
+    assert sess.adapter.params["wire_feed_speed"] == 0.12
+    seq = c.control("set_params", params={"current": 999.0, "voltage": 99.0})
+    err = c.recv_until("error", ref_seq=seq)         # voltage 99 V is out of range
+    assert err["code"] == "bad_field" and "voltage" in err["message"]
+    c.send({"t": "ping", "seq": 7, "t_client": 1.5})
+    assert c.recv_until("pong")["t_client"] == 1.5
+    m = c.recv_until("metrics", timeout=5)
+    assert m["particles"] == w["capacity"]
+    c.close()
+
+
+def test_observer_sees_the_same_stream_read_only(service):
+    s = service.create_session(student="Ada")
+    st = WsClient(service.ws_url, s["id"], "student", s["student_token"])
+    ob = WsClient(service.ws_url, s["id"], "observer", INSTRUCTOR)
+    _welcome(st)
+    w, _ = _welcome(ob)
+    assert w["role"] == "observer"
+    for _ in range(10):
+        ob.recv_until("snap")
+    assert ob.frames >= 10 and ob.keys >= 1
+    ob.pose((0.1, 0.1, 0.1))
+    assert ob.recv_until("error")["code"] == "forbidden"
+    ob.control("pause")
+    assert ob.recv_until("error")["code"] == "forbidden"
+    ob.control("request_key")
+    assert ob.recv_until("snap", key=True)["key"]
+    assert service.worker.sessions[s["id"]].running     # observer did not pause it
+    st.close()
+    ob.close()
+
+
+def _refused(c: WsClient, code: str):
+    msg = c.recv()
+    assert msg.type == "error" and msg["code"] == code, msg
+    with pytest.raises(ConnectionClosed):
+        c.recv(timeout=5)
+
+
+def test_tokens_and_roles_on_the_websocket(service):
+    a = service.create_session(student="A")
+    b = service.create_session(student="B")
+    _refused(WsClient(service.ws_url, b["id"], "student", a["student_token"]), "forbidden")
+    _refused(WsClient(service.ws_url, a["id"], "observer", a["student_token"]), "forbidden")
+    _refused(WsClient(service.ws_url, a["id"], "student", "wrong"), "unauthorized")
+    _refused(WsClient(service.ws_url, a["id"], "student", None), "unauthorized")
+    _refused(WsClient(service.ws_url, "nosuch", "observer", INSTRUCTOR), "not_found")
+    # hello for another session than the URL
+    c = WsClient(service.ws_url, a["id"], "student", None, hello=False)
+    c.send({"t": "hello", "role": "student", "session": b["id"], "token": b["student_token"]})
+    _refused(c, "forbidden")
+    # token in the URL works as well as in hello
+    from websockets.sync.client import connect
+    from weldsph.protocol import decode_message, encode_message
+    with connect(f"{service.ws_url}/ws/sessions/{a['id']}?token={a['student_token']}") as ws:
+        ws.send(encode_message({"t": "hello", "role": "student", "session": a["id"]}))
+        assert decode_message(ws.recv(timeout=5), max_bytes=1 << 24).type == "welcome"
+
+
+def test_bad_messages_get_errors_and_the_connection_survives(service):
+    s = service.create_session(student="A")
+    other = service.create_session(student="B")
+    watcher = WsClient(service.ws_url, other["id"], "student", other["student_token"])
+    _welcome(watcher)
+    c = WsClient(service.ws_url, s["id"], "student", s["student_token"])
+    _welcome(c)
+    good = msgpack.packb({"v": 1, "t": "ping", "seq": 1, "t_client": 0.5})
+    cases = [
+        (b"\xc1\x00\x01", "malformed"),                                    # invalid msgpack
+        (good[:-3], "truncated"),                                          # cut message
+        (msgpack.packb({"v": 99, "t": "ping", "seq": 1, "t_client": 0.5}), "bad_version"),
+        (msgpack.packb({"t": "ping", "seq": 1, "t_client": 0.5}), "bad_version"),
+        (msgpack.packb({"v": 1, "t": "warp"}), "bad_type"),
+        (msgpack.packb({"v": 1, "t": "welcome"}), "bad_type"),              # wrong direction
+        (msgpack.packb({"v": 1, "t": "pose", "seq": 1, "t_client": 1.0, "tip": [0, 0, float("nan")],
+                        "axis": [0, 0, -1], "arc": True, "source": "mouse"}), "bad_field"),
+        (msgpack.packb({"v": 1, "t": "pose", "seq": 1}), "bad_field"),
+        (msgpack.packb([1, 2, 3]), "malformed"),
+        (msgpack.packb({"v": 1, "t": "ping", "seq": 1, "t_client": 0.5, "pad": b"x" * 100_000}),
+         "too_large"),
+        ("a text frame", "malformed"),
+    ]
+    for data, code in cases:
+        c.send_raw(data)
+        err = c.recv_until("error")
+        assert err["code"] == code, (data[:40], err)
+    c.send_raw(good)
+    assert c.recv_until("pong")["seq"] == 1                            # still open and served
+    assert service.worker.sessions[s["id"]].is_alive()
+    before = watcher.frames
+    watcher.recv_until("snap")
+    assert watcher.frames > before                                    # the other session streams on
+    c.close()
+    watcher.close()
+
+
+def test_vanishing_client_is_cleaned_up(service):
+    s = service.create_session(student="A")
+    c = WsClient(service.ws_url, s["id"], "observer", INSTRUCTOR)
+    _welcome(c)
+    c.recv_until("snap")
+    assert len(service.gw.hub.clients.get(s["id"], ())) == 1
+    c.ws.socket.close()                                              # no close handshake
+    wait_for(lambda: len(service.gw.hub.clients.get(s["id"], ())) == 0, 10,
+             what="client removal")
+
+
+def test_slow_client_gets_frames_dropped_not_queued(service):
+    s = service.create_session(student="A")
+    fast = WsClient(service.ws_url, s["id"], "observer", INSTRUCTOR)
+    slow = WsClient(service.ws_url, s["id"], "observer", INSTRUCTOR)
+    _welcome(fast)
+    _welcome(slow)
+    slow.recv_until("snap")
+    t_end = time.monotonic() + 2.0
+    while time.monotonic() < t_end:          # the slow one reads nothing for 2 s
+        fast.recv(timeout=2)
+    group = service.gw.hub.clients[s["id"]]
+    for client in group:
+        assert len(client.frames) <= service.settings.client_queue_frames
+    assert fast.frames >= 40
+    # the slow one catches up with what is queued (bounded) and goes on decoding correctly
+    for _ in range(20):
+        slow.recv_until("snap")
+    assert slow.decoder.has_key
+    fast.close()
+    slow.close()
