@@ -286,6 +286,8 @@ def snapshot_invalid(raw_stream: dict) -> list[dict]:
         ("deflate_garbage", [key0], snap(codec="deflate", body=b"\x78\x9c\xff\xff\xff"), "bad_snapshot"),
         ("zstd_too_long", [key0], snap(codec="zstd", body=__import__("zstandard").ZstdCompressor().compress(b"\x00" * 40)),
          "bad_snapshot"),
+        ("zstd_no_content_size", [key0], snap(codec="zstd", body=__import__("zstandard").ZstdCompressor(
+            write_content_size=False).compress(b"\x00" * 13)), "bad_snapshot"),
         ("update_unknown_id", [key0], snap(body=ids_planes([5]) + b"\x00" * 9), "bad_snapshot"),
         ("update_ids_not_increasing", [key0], snap(n_upd=2, raw_size=26, body=ids_planes([4, 0]) + b"\x00" * 18),
          "bad_snapshot"),

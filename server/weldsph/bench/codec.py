@@ -27,7 +27,7 @@ import numpy as np
 
 from weldsph.protocol import SnapshotDecoder, SnapshotEncoder
 from weldsph.protocol.compress import compress, decompress
-from weldsph.protocol.snapshot import _key_body, SnapshotEncoder as _Enc  # noqa: F401 (body for codec study)
+from weldsph.protocol.snapshot import _key_body
 
 BOX_LO = np.array([0.0, 0.0, 0.0])
 BOX_HI = np.array([0.3, 0.3, 0.3])
@@ -154,7 +154,9 @@ def scene_run(scene, name: str, frames: int, codec: str, level: int | None) -> d
         t2 = time.perf_counter()
         if enc.last_info["key"] and k == 0:
             key_bytes, key_enc_t, key_dec_t, key_blob = len(blob), t1 - t0, t2 - t1, blob
+            delta_blobs = []
         else:
+            delta_blobs.append(blob)
             delta_bytes += len(blob)
             n_delta += 1
             enc_t += t1 - t0
@@ -173,21 +175,24 @@ def scene_run(scene, name: str, frames: int, codec: str, level: int | None) -> d
         "delta_mean_bytes": mean_delta, "delta_B_per_particle": mean_delta / n,
         "delta_mean_changed": float(np.mean(upd)) if upd else 0.0,
         "delta_encode_ms": enc_t / max(n_delta, 1) * 1e3, "delta_decode_ms": dec_t / max(n_delta, 1) * 1e3,
-        "stream_kB_per_s_at_30Hz": mean_delta * FPS / 1e3, "_key_blob": key_blob,
+        "stream_kB_per_s_at_30Hz": mean_delta * FPS / 1e3, "_key_blob": key_blob, "_deltas": delta_blobs,
     }
 
 
-def js_decode_time(blob: bytes) -> dict | None:
-    """Time web/src/protocol's decoder on one key frame in node (None when node is missing)."""
+def js_decode_time(blob: bytes, deltas: list[bytes] = ()) -> dict | None:
+    """Time web/src/protocol's decoder on one key frame (and the deltas that follow it) in node;
+    None when node or the tool is missing."""
     node = shutil.which("node")
     root = Path(__file__).resolve().parents[3]
     tool = root / "web" / "tools" / "bench_decode.mjs"
     if node is None or not tool.exists():
         return None
     with tempfile.TemporaryDirectory() as d:
-        f = Path(d) / "frame.msgpack"
-        f.write_bytes(blob)
-        out = subprocess.run([node, str(tool), str(f)], capture_output=True, text=True, timeout=300)
+        paths = []
+        for i, b in enumerate([blob, *deltas]):
+            paths.append(Path(d) / f"frame{i:03d}.msgpack")
+            paths[-1].write_bytes(b)
+        out = subprocess.run([node, str(tool), *map(str, paths)], capture_output=True, text=True, timeout=300)
     if out.returncode != 0:
         return {"error": out.stderr.strip()[-500:]}
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -202,15 +207,11 @@ def run_codec_bench(sizes=(50_000, 200_000), frames: int = 30, codecs=(("zstd", 
             for name, scene in (("weld", WeldScene(n)), ("jitter", WeldScene(n, jitter=0.05)),
                                 ("dam", DamScene(n // 2))):
                 row = scene_run(scene, name, frames, codec, level)
-                blob = row.pop("_key_blob")
-                if js and codec == "zstd" and name == "weld":
-                    jt = js_decode_time(blob)
+                blob, deltas = row.pop("_key_blob"), row.pop("_deltas")
+                if js and (codec == "zstd" or n == max(sizes)) and name in ("weld", "jitter"):
+                    jt = js_decode_time(blob, deltas)
                     if jt is not None:
-                        result["js"].append({"scene": name, "n": row["n"], "codec": codec, **jt})
-                if js and codec == "deflate" and name == "weld" and n == max(sizes):
-                    jt = js_decode_time(blob)
-                    if jt is not None:
-                        result["js"].append({"scene": name, "n": row["n"], "codec": codec, **jt})
+                        result["js"].append({"scene": name, "n": row["n"], **jt})
                 result["scenes"].append(row)
         if study and n == max(sizes):
             for name, scene in (("weld", WeldScene(n)), ("jitter", WeldScene(n, jitter=0.05))):
@@ -243,14 +244,14 @@ def format_tables(res: dict) -> str:
             lines.append(f"| {r['body']} | {r['codec']}-{r['level']} | {r['raw']} | {r['bytes']} | "
                          f"{r['ratio']:.1f} | {r['compress_ms']:.2f} | {r['decompress_ms']:.2f} |")
     if res["js"]:
-        lines += ["", "| JS (node) decode | N | codec | bytes | decompress ms | decode+apply ms (total) |",
-                  "|---|---|---|---|---|---|"]
+        lines += ["", "| JS (node) key frame | N | codec | bytes | decompress ms | decode+apply ms | delta apply ms |",
+                  "|---|---|---|---|---|---|---|"]
         for r in res["js"]:
             if "error" in r:
-                lines.append(f"| {r['scene']} | {r['n']} | {r['codec']} | error: {r['error']} | | |")
+                lines.append(f"| {r['scene']} | {r['n']} | | error: {r['error']} | | | |")
             else:
                 lines.append(f"| {r['scene']} | {r['n']} | {r['codec']} | {r['bytes']} | "
-                             f"{r['decompress_ms']:.2f} | {r['total_ms']:.2f} |")
+                             f"{r['decompress_ms']:.2f} | {r['total_ms']:.2f} | {r.get('delta_ms', float('nan')):.2f} |")
     return "\n".join(lines)
 
 

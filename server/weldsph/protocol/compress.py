@@ -34,7 +34,9 @@ def decompress(data: bytes, codec: str, raw_size: int) -> bytes:
     try:
         if codec == "zstd":
             declared = zstandard.frame_content_size(data)
-            if declared not in (-1, raw_size):
+            if declared == -1:
+                raise ProtocolError("bad_snapshot", "zstd frame without a content size (the protocol requires one)")
+            if declared != raw_size:
                 raise ProtocolError("bad_snapshot", f"zstd frame declares {declared} bytes, header says {raw_size}")
             out = _zstd_decompressor.decompress(data, max_output_size=raw_size)
         elif codec == "deflate":

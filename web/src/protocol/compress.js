@@ -29,9 +29,12 @@ export function decompressSync(codec, data, rawSize) {
   if (codec === 'raw') out = data;
   else if (codec === 'zstd') {
     const declared = zstdContentSize(data);
-    if (declared !== -1 && declared !== rawSize) throw badSnap(`zstd frame declares ${declared} bytes, header says ${rawSize}`);
+    if (declared === -1) throw badSnap('zstd frame without a content size (the protocol requires one)');
+    if (declared !== rawSize) throw badSnap(`zstd frame declares ${declared} bytes, header says ${rawSize}`);
     try {
-      out = declared === -1 ? zstdDecompress(data) : zstdDecompress(data, new Uint8Array(rawSize));
+      // no output buffer: fzstd is several times slower writing into a given one (measured), and
+      // the declared size was checked above, so the output is bounded by raw_size
+      out = zstdDecompress(data);
     } catch (err) {
       throw badSnap(`zstd body does not decompress (${err.message})`);
     }
