@@ -130,8 +130,14 @@ def test_request_key_interval_and_key_fraction():
             enc.request_key()
         kinds.append(header(enc.encode(ids, pos, temp, phase, mat, k * 0.1, k))["key"])
     assert kinds == [True, False, False, True, False, True, False]
-    pos2 = pos + 1e-4                                    # everything moved: a key frame is cheaper
-    assert header(enc.encode(ids, pos2, temp, phase, mat, 1.0, 10))["key"]
+    # everything moved: the smaller of key frame and delta goes out
+    # random positions snap onto a lattice: the delta is random, the key frame almost free
+    lattice = np.stack(np.meshgrid(*[np.arange(10) * 1e-3] * 3, indexing="ij"), -1).reshape(-1, 3)
+    flat = np.full_like(temp, 293.15)
+    assert header(enc.encode(ids, lattice, flat, np.zeros_like(phase), mat, 1.0, 10))["key"]
+    drift = lattice + 1e-4                               # one common step: the delta is tiny
+    blob = enc.encode(ids, drift, flat, np.zeros_like(phase), mat, 1.1, 11)
+    assert not header(blob)["key"] and header(blob)["n_upd"] == 1000 and len(blob) < 400
 
 
 def test_removed_and_added_particles():

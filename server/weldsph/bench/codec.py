@@ -88,7 +88,8 @@ class WeldScene:
 
 
 class DamScene:
-    """A water column collapsing: every particle moves every frame; order mixes as time goes on."""
+    """A water column collapsing: every particle moves every frame (a surge profile, a disorder
+    that grows smoothly, 0.1 mm of fresh jitter per frame); id order and space drift apart."""
 
     def __init__(self, n: int, seed: int = 2):
         dx = 2e-3
@@ -97,6 +98,7 @@ class DamScene:
         self.base = g.reshape(-1, 3)[:n].astype(np.float64) * dx + np.array([0.01, 0.01, 0.01])
         self.h = 2 * side * dx
         self.rng = np.random.default_rng(seed)
+        self.walk = None
 
     def frame(self, k: int):
         t = 0.5 + k / FPS                      # mid-collapse
@@ -105,7 +107,10 @@ class DamScene:
         pos = self.base.copy()
         pos[:, 0] += np.minimum(surge, 0.25)
         pos[:, 2] = 0.01 + z0 * (1 - 0.6 * min(t, 1.0))
-        pos += self.rng.normal(0, 1.5e-3 * min(t, 1.0), pos.shape)
+        # disorder that grows smoothly (a particle's own random walk), plus 0.1 mm of fresh jitter
+        if self.walk is None:
+            self.walk = self.rng.normal(0, 1.0, pos.shape)
+        pos += self.walk * (1.5e-3 * min(t, 1.0)) + self.rng.normal(0, 1e-4, pos.shape)
         pos = np.clip(pos, 0.0, 0.3)
         n = pos.shape[0]
         return (np.arange(n, dtype=np.uint32), pos, np.full(n, T_AMBIENT), np.full(n, 2, np.uint8),
@@ -216,15 +221,16 @@ def run_codec_bench(sizes=(50_000, 200_000), frames: int = 30, codecs=(("zstd", 
         if study and n == max(sizes):
             for name, scene in (("weld", WeldScene(n)), ("jitter", WeldScene(n, jitter=0.05))):
                 ids, pos, temp, phase, mat, t = scene.frame(0)
-                enc = SnapshotEncoder(BOX_LO, BOX_HI, codec="raw")
+                enc = SnapshotEncoder(BOX_LO, BOX_HI, codec="raw", key_interval=0)
                 enc.encode(ids, pos, temp, phase, mat, t, 0)
                 result["compressors"] += compressor_study(_key_body(enc._table), f"{name} key n={n}")
-                ids, pos, temp, phase, mat, t = scene.frame(30)
-                blob = enc.encode(ids, pos, temp, phase, mat, t, 30)
+                for k in range(1, 31):  # the delta of frame 30 (1 s into the weld) to frame 29
+                    ids, pos, temp, phase, mat, t = scene.frame(k)
+                    blob = enc.encode(ids, pos, temp, phase, mat, t, k)
                 from weldsph.protocol import decode_message
                 from weldsph.protocol.messages import SNAPSHOT_MAX_BYTES
                 raw_delta = decode_message(blob, max_bytes=SNAPSHOT_MAX_BYTES)["body"]
-                result["compressors"] += compressor_study(raw_delta, f"{name} delta n={n}")
+                result["compressors"] += compressor_study(raw_delta, f"{name} delta (frame 30) n={n}")
     return result
 
 

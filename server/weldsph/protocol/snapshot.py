@@ -152,8 +152,8 @@ class SnapshotEncoder:
     """Turns the solver's particle fields into snapshot messages, key or delta as needed.
 
     encode() sends a key frame on the first call, when asked (key=True or request_key()), every
-    key_interval frames (0: never), after the box changed, and when a delta would carry more than
-    key_fraction of the particles. key_frame() re-sends the current state as a key frame for a
+    key_interval frames (0: never), after the box changed, and when a delta that carries more than
+    key_fraction of the particles turns out no smaller than the key frame. key_frame() re-sends the current state as a key frame for a
     late joiner without disturbing the stream.
     """
 
@@ -234,11 +234,7 @@ class SnapshotEncoder:
         cur = self._table_from(ids, positions, temperature, phase, material)
         want_key = (key or self._key_requested or self._table is None
                     or (self.key_interval > 0 and self._since_key >= self.key_interval))
-        msg = None
-        if not want_key:
-            msg = self._delta(cur, sim_time, frame_no)
-        if msg is None:
-            msg = self._key(cur, sim_time, frame_no)
+        msg = self._key(cur, sim_time, frame_no) if want_key else self._delta(cur, sim_time, frame_no)
         self._frame, self._sim_time = frame_no, float(sim_time)
         return msg
 
@@ -250,14 +246,17 @@ class SnapshotEncoder:
                             codec or self.codec, self.level)
 
     def _key(self, cur: _Table, sim_time: float, frame_no: int) -> bytes:
+        msg = _key_message(cur, self.box_lo, self.box_hi, frame_no, sim_time, self.codec, self.level)
+        self._commit_key(cur, msg)
+        return msg
+
+    def _commit_key(self, cur: _Table, msg: bytes) -> None:
         self._table = cur
         self._since_key = 1
         self._key_requested = False
-        msg = _key_message(cur, self.box_lo, self.box_hi, frame_no, sim_time, self.codec, self.level)
         self.last_info = {"key": True, "n": cur.n, "bytes": len(msg), "raw_size": cur.n * KEY_BYTES_PER_PARTICLE}
-        return msg
 
-    def _delta(self, cur: _Table, sim_time: float, frame_no: int) -> bytes | None:
+    def _delta(self, cur: _Table, sim_time: float, frame_no: int) -> bytes:
         prev = self._table
         add_mask = None
         rem = np.empty(0, np.uint32)
@@ -289,8 +288,8 @@ class SnapshotEncoder:
         sel = np.flatnonzero(changed)                      # positions within the common list
         n_add = 0 if add_mask is None else int(add_mask.sum())
         n_upd = int(sel.size)
-        if n_upd + n_add > self.key_fraction * max(cur.n, 1):
-            return None  # a key frame is about as small and resets every staleness
+        # with most particles changing, a key frame may be smaller (and resets every staleness)
+        compare_key = n_upd + n_add > self.key_fraction * max(cur.n, 1)
         upd = np.arange(cur.n)[ic][sel]                    # rows in cur
         upd_prev = np.arange(prev.n)[ip][sel]              # rows in prev
         added = np.flatnonzero(add_mask) if add_mask is not None else np.empty(0, np.int64)
@@ -314,6 +313,11 @@ class SnapshotEncoder:
             "sim_time": float(sim_time), "n": cur.n, "n_rem": int(rem.size), "n_upd": n_upd, "n_add": n_add,
             "codec": self.codec, "raw_size": len(body), "body": compress(body, self.codec, self.level),
         })
+        if compare_key:
+            key_msg = _key_message(cur, self.box_lo, self.box_hi, frame_no, sim_time, self.codec, self.level)
+            if len(key_msg) <= len(msg):
+                self._commit_key(cur, key_msg)
+                return key_msg
         self._table = new
         self._since_key += 1
         self.last_info = {"key": False, "n": cur.n, "bytes": len(msg), "raw_size": len(body),
