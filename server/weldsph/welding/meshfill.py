@@ -16,6 +16,7 @@ centroid and inward normals flipped, and the report lists each of these actions.
 from __future__ import annotations
 
 import math
+import warnings
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -78,7 +79,9 @@ def mesh_problems(mesh: trimesh.Trimesh) -> list[str]:
     if not n_open and not n_nonmanifold and not mesh.is_winding_consistent:
         problems.append("inconsistent face winding (some normals flipped)")
     if not problems:
-        vol = float(mesh.volume)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # trimesh divides by a zero volume
+            vol = float(mesh.volume)
         if abs(vol) < 1e-30:
             problems.append("encloses no volume")
         elif vol < 0:
@@ -214,7 +217,10 @@ def repair_mesh(mesh: trimesh.Trimesh) -> tuple[trimesh.Trimesh, list[str]]:
         report.append(f"filled {len(loops)} hole(s) (boundary loops of {', '.join(map(str, loops))} edges) "
                       f"with {sum(loops)} new faces")
     m = trimesh.Trimesh(vertices, faces, process=False)
-    if float(m.volume) < 0:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        vol = float(m.volume)
+    if vol < 0:
         m.invert()
         report.append("inverted all normals (they pointed inward)")
     left = mesh_problems(m)

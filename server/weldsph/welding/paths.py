@@ -188,7 +188,8 @@ WEAVE_PATTERNS = ("sine", "zigzag", "triangle", "circle")
 
 class WeavePath(KeyframePath):
     """Straight travel at `speed` along start->end plus a weave of `amplitude` [m] at `frequency`
-    [Hz]: 'sine' and 'zigzag'/'triangle' oscillate laterally (lateral = axis x travel); 'circle'
+    [Hz]: 'sine' and 'zigzag'/'triangle' oscillate laterally (lateral = travel x axis: +y for
+    travel +x with the torch pointing down), first towards +lateral; 'circle'
     adds a circle of radius `amplitude` in the travel/lateral plane (lateral excursion is still
     exactly `amplitude`). `speed` is the mean travel speed along the joint."""
 
@@ -206,7 +207,7 @@ class WeavePath(KeyframePath):
         if length == 0:
             raise PathError("weave path: start and end coincide")
         self.travel_dir = (e - s) / length
-        lat = np.cross(ax, self.travel_dir)
+        lat = np.cross(self.travel_dir, ax)
         if np.linalg.norm(lat) < 1e-9:
             raise PathError("weave path: torch axis is parallel to the travel direction")
         self.lateral = lat / np.linalg.norm(lat)
@@ -355,6 +356,7 @@ def read_gcode_path(source, axis=DEFAULT_AXIS, origin=(0.0, 0.0, 0.0), rapid_spe
         if leftover:
             raise PathError(f"{name} line {lineno}: cannot parse {leftover!r} in {raw.strip()!r}")
         coords: dict[str, float] = {}
+        feed_word = None
         dwell = None
         end = False
         for letter, num in words:
@@ -399,7 +401,7 @@ def read_gcode_path(source, axis=DEFAULT_AXIS, origin=(0.0, 0.0, 0.0), rapid_spe
             elif letter == "F":
                 if v <= 0:
                     raise PathError(f"{name} line {lineno}: feed rate F must be positive, got {num}")
-                feed = v * unit / 60.0
+                feed_word = v
             elif letter == "P":
                 if dwell is None:
                     raise PathError(f"{name} line {lineno}: P word outside a G4 dwell")
@@ -408,6 +410,8 @@ def read_gcode_path(source, axis=DEFAULT_AXIS, origin=(0.0, 0.0, 0.0), rapid_spe
                 dwell = v
             else:
                 raise PathError(f"{name} line {lineno}: unsupported word {letter}{num} in {raw.strip()!r}")
+        if feed_word is not None:
+            feed = feed_word * unit / 60.0  # units per minute, after any G20/G21 on this line
         if dwell is not None:
             if coords:
                 raise PathError(f"{name} line {lineno}: G4 dwell cannot move the torch")

@@ -1,0 +1,139 @@
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from weldsph.scenarios.loader import SCENARIO_DIR, ScenarioError, list_scenarios, load_scenario
+
+BUILTINS = ["bars", "v_joint", "t_joint", "bunny", "melt_through"]
+
+
+def test_the_five_thesis_scenarios_are_listed():
+    assert set(BUILTINS) <= set(list_scenarios())
+
+
+@pytest.mark.parametrize("name", BUILTINS)
+def test_builtin_builds_at_coarse_resolution(name):
+    sc = load_scenario(name, coarse=True)
+    assert sc.spacing > float(__import__("tomllib").loads((SCENARIO_DIR / f"{name}.toml").read_text())["scene"]["spacing"])
+    b = sc.build()
+    kinds = {body.kind for body in b.bodies}
+    assert "solid" in kinds
+    for body in b.bodies:
+        ps = body.particles
+        assert ps.positions.dtype == np.float32 and ps.positions.shape == (len(ps), 3)
+        assert ps.material_id.shape == ps.fixed.shape == (len(ps),)
+        assert np.all(ps.positions >= b.domain_min) and np.all(ps.positions <= b.domain_max)
+    assert b.capacity >= b.particle_count + b.filler_reserve
+    assert b.process.absorbed_power > 0 and b.duration > 0
+    assert b.goldak.a >= 1.5 * b.spacing - 1e-12
+    headers, cols = b.material_tables(64)
+    assert cols.shape[2] == 64
+    # the torch points at the work whenever the arc is on: the ray from the tip along the axis
+    # passes within 1.6 spacings of a particle (workpiece, or the table under a gap) <= 20 mm away
+    work = np.concatenate([body.particles.positions for body in b.bodies]).astype(np.float64)
+    t, tips, axes, arc = b.path.sample(b.path.duration / 25)
+    assert arc.any()
+    for tip, ax in zip(tips[arc], axes[arc]):
+        rel = work - tip
+        along = rel @ ax
+        perp = np.linalg.norm(rel - along[:, None] * ax, axis=1)
+        hit = (along > 0) & (along < 0.02) & (perp < 1.6 * b.spacing)
+        assert hit.any(), f"{name}: torch at {tip} pointing {ax} misses the workpiece"
+        assert along[hit].min() > 0.5 * b.spacing  # the tip is outside the metal
+
+
+def test_spacing_override_and_scaling():
+    coarse = load_scenario("bars", spacing=1.0e-3).build()
+    fine = load_scenario("bars", spacing=0.5e-3).build()
+    assert len(fine.body("workpiece").particles) == 8 * len(coarse.body("workpiece").particles)
+
+
+def test_bars_gap_and_parts():
+    b = load_scenario("bars", coarse=True).build()
+    ps = b.body("workpiece").particles
+    assert set(ps.part_names) == {"bar_left", "bar_right"}
+    assert np.all(np.abs(ps.positions[:, 1]) > 0.7e-3)
+    assert b.physics["filler"] and b.filler_reserve > 0
+
+
+def test_melt_through_has_a_window_under_the_torch():
+    b = load_scenario("melt_through", coarse=True).build()
+    tip, _ = b.path.pose(1.0)
+    tb = b.body("table").particles.positions
+    assert b.body("table").kind == "boundary" and np.all(b.body("table").particles.fixed)
+    near = np.linalg.norm(tb[:, :2] - tip[:2], axis=1) < 5e-3
+    assert not near.any()
+    assert b.path.travel_speed(1.0) == 0.0 and b.path.arc_time == pytest.approx(8.0)
+
+
+def test_t_joint_swings_with_arc_off():
+    b = load_scenario("t_joint", coarse=True).build()
+    assert not b.path.arc_on(5.0) and b.path.arc_on(2.0) and b.path.arc_on(8.0)
+    assert b.path.pose(2.0)[1][1] < 0 < b.path.pose(8.0)[1][1]
+
+
+def _write(tmp_path, text_from="bars", replace=()):
+    text = (SCENARIO_DIR / f"{text_from}.toml").read_text()
+    for old, new in replace:
+        assert old in text, old
+        text = text.replace(old, new)
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("replace, message", [
+    ((("spacing = 0.5e-3", "spacng = 0.5e-3"),), r"unknown key \[scene\] 'spacng' \(did you mean 'spacing'\?\)"),
+    ((("spacing = 0.5e-3", "spacing = 0.5"),), r"spacing = 0.5 m out of range"),
+    ((('builder = "butt_bars"', 'builder = "pipe"'),), "unknown workpiece builder 'pipe'"),
+    ((('material = "mild_steel"\nclamp', 'material = "brass"\nclamp'),), "unknown material 'brass'"),
+    ((("current = 160.0", "current = -160.0"),), r"\[process\]: current = -160.0 A is impossible"),
+    ((("gap = 1.5e-3", "gap = -1.5e-3"),), r"\[workpiece\]: gap must be"),
+    ((("gap = 1.5e-3", "gapp = 1.5e-3"),), r"params for builder 'butt_bars'.*gapp"),
+    ((('kind = "straight"', 'kind = "spiral"'),), "unknown path kind 'spiral'"),
+    ((("speed = 0.006 }", "speed = 0.0 }"),), "travel speed must be a positive number"),
+    ((("end = [0.027, 0.0, 0.007]", "end = [0.027, 0.0, 0.07]"),), "torch path leaves the scene domain"),
+    ((("domain_max = [0.040, 0.020, 0.020]", "domain_max = [0.020, 0.020, 0.020]"),), "extends outside the scene domain"),
+    ((('capacity = "auto"', "capacity = 100"),), "capacity = 100 is too small"),
+    ((("snapshot_interval = 0.05", "snapshot_interval = -1.0"),), "snapshot_interval"),
+    ((('fields = ["temperature",', 'fields = ["colour",'),), r"output.fields \['colour'\] unknown"),
+    ((("heat = true", "heat = 1"),), "physics.heat must be bool"),
+    ((("pool_depth = 2.5e-3", "pool_depth = -2.5e-3"),), r"\[arc\]"),
+])
+def test_bad_scenario_files_give_clear_errors(tmp_path, replace, message):
+    p = _write(tmp_path, replace=replace)
+    with pytest.raises(ScenarioError, match=message) as err:
+        load_scenario(p).build()
+    assert str(p) in str(err.value)
+
+
+def test_missing_sections_and_files(tmp_path):
+    p = tmp_path / "x.toml"
+    p.write_text('name = "x"\n[scene]\nspacing = 1e-3\n')
+    with pytest.raises(ScenarioError, match="missing required key 'workpiece'"):
+        load_scenario(p)
+    p.write_text("this is = not toml =")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        load_scenario(p)
+    with pytest.raises(ScenarioError, match="unknown scenario 'nope'; built-ins"):
+        load_scenario("nope")
+    with pytest.raises(ScenarioError, match="not found"):
+        load_scenario(tmp_path / "missing.toml")
+
+
+def test_mesh_scenario_with_a_broken_mesh(tmp_path):
+    shutil.copy(SCENARIO_DIR / "bunny.toml", tmp_path / "b.toml")
+    (tmp_path / "meshes").mkdir()
+    shutil.copy(SCENARIO_DIR / "meshes" / "bunny_gap_path.csv", tmp_path / "meshes")
+    lines = (SCENARIO_DIR / "meshes" / "bunny_like.obj").read_text().splitlines()
+    faces = [i for i, line in enumerate(lines) if line.startswith("f ")]
+    del lines[faces[100]]  # punch a hole
+    (tmp_path / "meshes" / "bunny_like.obj").write_text("\n".join(lines) + "\n")
+    with pytest.raises(ScenarioError, match="not watertight"):
+        load_scenario(tmp_path / "b.toml", coarse=True).build()
+    text = (tmp_path / "b.toml").read_text().replace("repair = false", "repair = true")
+    (tmp_path / "b.toml").write_text(text)
+    b = load_scenario(tmp_path / "b.toml", coarse=True).build()
+    assert any("filled 1 hole" in r for r in b.mesh_repairs)
