@@ -1,0 +1,87 @@
+// CPU backend: OpenMP parallel loops over one particle index, deterministic reductions and a
+// stable parallel counting sort by cell key (per-thread histograms -> prefix -> scatter).
+#pragma once
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "weldsph/core/Config.h"
+#include "weldsph/core/Platform.h"
+
+namespace weldsph {
+
+class CpuBackend {
+ public:
+  static constexpr const char* kName = "cpu";
+
+  explicit CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_max_threads()) {}
+
+  int threads() const { return threads_; }
+  std::string device_name() const;
+
+  void* alloc_bytes(size_t bytes) {
+    if (bytes == 0) return nullptr;
+    void* p = std::aligned_alloc(64, (bytes + 63) / 64 * 64);
+    if (!p) throw SolverError("cpu backend: out of memory allocating " + std::to_string(bytes) + " bytes");
+    return p;
+  }
+  void free_bytes(void* p) { std::free(p); }
+  void copy_to_device(void* dst, const void* src, size_t bytes) { if (bytes) std::memcpy(dst, src, bytes); }
+  void copy_to_host(void* dst, const void* src, size_t bytes) { if (bytes) std::memcpy(dst, src, bytes); }
+  void copy_on_device(void* dst, const void* src, size_t bytes) { if (bytes) std::memcpy(dst, src, bytes); }
+  void fill_bytes(void* dst, int value, size_t bytes) { if (bytes) std::memset(dst, value, bytes); }
+  void sync() {}
+
+  template <class F>
+  void for_each(uint32_t n, const F& f) {
+    const int64_t nn = n;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int64_t i = 0; i < nn; ++i) f(static_cast<uint32_t>(i));
+  }
+
+  // Deterministic for a fixed thread count: contiguous chunks, partials combined in thread order.
+  template <class A, class F>
+  A reduce(uint32_t n, const F& f) {
+    std::vector<A> partial(threads_, A::identity());
+#pragma omp parallel num_threads(threads_)
+    {
+      for (int c = omp_get_thread_num(); c < threads_; c += omp_get_num_threads()) {
+        const uint64_t b = uint64_t(n) * c / threads_, e = uint64_t(n) * (c + 1) / threads_;
+        A acc = A::identity();
+        for (uint64_t i = b; i < e; ++i) acc = A::combine(acc, f(static_cast<uint32_t>(i)));
+        partial[c] = acc;
+      }
+    }
+    A r = A::identity();
+    for (const A& p : partial) r = A::combine(r, p);
+    return r;
+  }
+
+  // Stable counting sort of indices [0, n) by keys[i] < num_keys. perm[k] = old index of the
+  // k-th particle in sorted order; cell_start[0..num_keys] = exclusive prefix of key counts.
+  void sort_by_key(uint32_t n, const uint32_t* keys, uint32_t num_keys, uint32_t* perm, uint32_t* cell_start);
+
+  // Per-pass wall time.
+  void pass_begin(int k) {
+    if (int(begin_.size()) <= k) begin_.resize(k + 1);
+    begin_[k] = std::chrono::steady_clock::now();
+  }
+  void pass_end(int k, std::vector<double>& ms) {
+    const auto now = std::chrono::steady_clock::now();
+    ms[k] += std::chrono::duration<double, std::milli>(now - begin_[k]).count();
+  }
+  void harvest_timings(std::vector<double>&) {}
+
+ private:
+  int threads_;
+  std::vector<uint32_t> hist_;  // threads x num_keys
+  std::vector<std::chrono::steady_clock::time_point> begin_;
+};
+
+}  // namespace weldsph

@@ -1,0 +1,52 @@
+// Settings of one solver instance, filled from the Python Scene (SI units throughout).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace weldsph {
+
+enum Method : int { kWcsph = 0, kDfsph = 1 };
+enum ViscosityModel : int { kViscNone = 0, kViscLaminar = 1, kViscArtificial = 2, kViscXsph = 3 };
+enum FaceMode : int { kFaceReflect = 0, kFaceOpen = 1 };
+
+struct SolverConfig {
+  int method = kDfsph;
+  int kernel = 0;                  // KernelType
+  float spacing = 0.02f;           // particle spacing [m]
+  float support_factor = 2.0f;     // support radius h = support_factor * spacing
+  float rest_density = 1000.0f;    // [kg/m^3]
+  float kinematic_viscosity = 1e-6f;  // [m^2/s], laminar model
+  int viscosity_model = kViscArtificial;
+  float viscosity_coefficient = 0.02f;  // alpha (artificial) or epsilon (XSPH)
+  std::array<float, 3> gravity{0.0f, 0.0f, -9.81f};  // [m/s^2]
+  float sound_speed = 30.0f;       // [m/s], WCSPH EOS stiffness and artificial viscosity
+  float eos_gamma = 7.0f;
+  float cfl = 0.4f;
+  float dt_min = 1e-7f;            // [s]
+  float dt_max = 5e-3f;            // [s]
+  float body_force_factor = 0.25f; // dt <= factor * sqrt(h / |g|)
+  float density_tolerance = 1e-3f;     // DFSPH: mean relative compression
+  float divergence_tolerance = 1e-3f;  // DFSPH: mean relative density change per step
+  int min_iterations = 2;
+  int max_iterations = 100;
+  int max_divergence_iterations = 100;
+  bool divergence_solver = true;
+  float density_limit = 2.0f;      // runaway density: rho > density_limit * rho0 stops the run
+  std::array<float, 3> domain_min{0.0f, 0.0f, 0.0f};
+  std::array<float, 3> domain_max{1.0f, 1.0f, 1.0f};
+  std::array<int, 6> face_mode{0, 0, 0, 0, 0, 0};  // x-, x+, y-, y+, z-, z+
+  std::array<float, 6> restitution{0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f};
+  uint32_t capacity = 0;           // 0: number of particles given
+  uint64_t max_cells = 1ull << 25; // morton key space per category, bounds the cell table memory
+  bool profile = true;             // per-pass timing (CUDA events on GPU: no host syncs)
+};
+
+// Raised for every failure of a run (bad state, impossible settings, device errors).
+class SolverError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace weldsph

@@ -1,0 +1,56 @@
+// Portability layer: one source for host (g++) and device (nvcc) code.
+// WELDSPH_HD marks per-particle functions that compile for both.
+#pragma once
+#include <cstdint>
+#include <cstring>
+#include <math.h>
+
+#if defined(__CUDACC__)
+#define WELDSPH_HD __host__ __device__ __forceinline__
+#else
+#define WELDSPH_HD inline
+#endif
+
+namespace weldsph {
+
+// 16-byte aligned so that device loads are single 128-bit transactions.
+struct alignas(16) Vec4 {
+  float x, y, z, w;
+};
+
+struct Vec3 {
+  float x, y, z;
+};
+
+WELDSPH_HD Vec3 make_vec3(float x, float y, float z) { return Vec3{x, y, z}; }
+WELDSPH_HD Vec3 xyz(const Vec4& a) { return Vec3{a.x, a.y, a.z}; }
+WELDSPH_HD Vec3 operator+(Vec3 a, Vec3 b) { return Vec3{a.x + b.x, a.y + b.y, a.z + b.z}; }
+WELDSPH_HD Vec3 operator-(Vec3 a, Vec3 b) { return Vec3{a.x - b.x, a.y - b.y, a.z - b.z}; }
+WELDSPH_HD Vec3 operator*(float s, Vec3 a) { return Vec3{s * a.x, s * a.y, s * a.z}; }
+WELDSPH_HD Vec3& operator+=(Vec3& a, Vec3 b) { a.x += b.x; a.y += b.y; a.z += b.z; return a; }
+WELDSPH_HD Vec3& operator-=(Vec3& a, Vec3 b) { a.x -= b.x; a.y -= b.y; a.z -= b.z; return a; }
+WELDSPH_HD float dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+WELDSPH_HD float norm2(Vec3 a) { return dot(a, a); }
+
+WELDSPH_HD uint32_t float_bits(float v) {
+#if defined(__CUDA_ARCH__)
+  return __float_as_uint(v);
+#else
+  uint32_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+#endif
+}
+
+// Bit test instead of isfinite(): immune to fast-math and identical on host and device.
+WELDSPH_HD bool is_finite(float v) { return (float_bits(v) & 0x7f800000u) != 0x7f800000u; }
+
+WELDSPH_HD float clampf(float v, float lo, float hi) { return fminf(fmaxf(v, lo), hi); }
+
+constexpr float kPi = 3.14159265358979323846f;
+
+// Particle categories, also the top part of the neighbour-sort key.
+enum ParticleKind : uint8_t { kFluid = 0, kBoundary = 1 };
+enum ParticleFlags : uint8_t { kFlagDropped = 1 };
+
+}  // namespace weldsph

@@ -1,0 +1,187 @@
+// Divergence-free SPH (Bender & Koschier 2015, 2017), with densities normalised by rho0.
+//
+// With V_j = m_j / rho0 (fluid) or psi_b / rho0 (boundary, Akinci 2012) and a stiffness k_i per
+// particle, a pressure impulse changes velocities by
+//   dv_i = -(1/dt) [ sum_j V_j (k_i + k_j) grad W_ij + sum_b V_b k_i grad W_ib ].
+// The factor alpha_i = 1 / (|sum_j V_j grad W_ij|^2 + sum_fluid |V_j grad W_ij|^2) makes
+// k_i = (rho*_i / rho0 - 1) alpha_i cancel particle i's predicted compression (constant-density
+// solver) and k_i = dt (D rho_i / Dt / rho0) alpha_i its density change rate (divergence-free
+// solver). Jacobi iterations; the accumulated stiffness kappa = sum k / dt^2 [m^2/s^2] is kept per
+// particle (sorted with it) for the warm start of the next step. Pressure p = kappa rho^2 / rho0.
+#pragma once
+#include "weldsph/fluid/Wcsph_Becker2007.h"
+
+namespace weldsph {
+
+struct DfsphDensityFactor_Bender2017 {
+  UniformGrid grid;
+  SphKernel kernel;
+  const uint32_t* cell_start;
+  const Vec4* pos;
+  float* density;
+  float* alpha;
+  uint16_t* neighbours;
+  float inv_rest_density;
+
+  WELDSPH_HD void operator()(uint32_t i) const {
+    const Vec3 xi = xyz(pos[i]);
+    float rho = 0.0f;
+    uint32_t n = 0;
+    Vec3 g{0.0f, 0.0f, 0.0f};
+    float s = 0.0f;
+    auto fluid = [&](uint32_t j, const Vec4& pj, Vec3 d, float r2) {
+      const float r = sqrtf(r2);
+      rho += pj.w * kernel.W(r);
+      ++n;
+      if (j == i) return;
+      const Vec3 gw = (pj.w * inv_rest_density) * kernel.gradW(d, r);
+      g += gw;
+      s += norm2(gw);
+    };
+    auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {
+      const float r = sqrtf(r2);
+      rho += pb.w * kernel.W(r);
+      ++n;
+      g += (pb.w * inv_rest_density) * kernel.gradW(d, r);
+    };
+    for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, fluid, boundary);
+    const float denom = norm2(g) + s;
+    density[i] = rho;
+    alpha[i] = denom > 1e-6f ? 1.0f / denom : 0.0f;
+    neighbours[i] = static_cast<uint16_t>(n > 65535u ? 65535u : n);
+  }
+};
+
+// Mean residual of one Jacobi iteration (sum over particles, divided on the host).
+struct SumAccum {
+  float sum;
+  float max;
+  WELDSPH_HD static SumAccum identity() { return SumAccum{0.0f, 0.0f}; }
+  WELDSPH_HD static SumAccum combine(SumAccum a, SumAccum b) { return SumAccum{a.sum + b.sum, fmaxf(a.max, b.max)}; }
+};
+
+// Velocity divergence term sum_j V_j (v_i - v_j) . grad W_ij (+ boundary, v_b = 0): the rate of
+// change of rho_i / rho0.
+struct DfsphDensityRate {
+  WELDSPH_HD static float eval(const UniformGrid& grid, const SphKernel& kernel, const uint32_t* cell_start,
+                               const Vec4* pos, const Vec4* vel, uint32_t i, float inv_rho0) {
+    const Vec3 xi = xyz(pos[i]);
+    const Vec3 vi = xyz(vel[i]);
+    float rate = 0.0f;
+    auto fluid = [&](uint32_t j, const Vec4& pj, Vec3 d, float r2) {
+      if (j == i) return;
+      rate += pj.w * inv_rho0 * dot(vi - xyz(vel[j]), kernel.gradW(d, sqrtf(r2)));
+    };
+    auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {
+      rate += pb.w * inv_rho0 * dot(vi, kernel.gradW(d, sqrtf(r2)));
+    };
+    for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, fluid, boundary);
+    return rate;
+  }
+};
+
+// One Jacobi update of the stiffness. mode 0: constant density (residual rho*/rho0 - 1),
+// mode 1: divergence-free (residual dt * D(rho/rho0)/Dt, only with a full neighbourhood).
+// As in Bender & Koschier 2017 only compression is corrected (residual clamped at 0), so the
+// increments are >= 0 and kappa grows monotonically within a step. With `warm` set, the pass
+// instead applies the warm start: half of last step's kappa, only where the particle is
+// compressed (SPlisHSPlasH's rule), and resets kappa elsewhere.
+// Writes the increment k_i to apply (velocity update) and returns the residual.
+struct DfsphStiffnessUpdate {
+  UniformGrid grid;
+  SphKernel kernel;
+  const uint32_t* cell_start;
+  const Vec4* pos;
+  const Vec4* vel;
+  const float* density;
+  const float* alpha;
+  const uint16_t* neighbours;
+  float* kappa;         // accumulated stiffness [m^2/s^2]
+  float* k_step;        // out: increment for the velocity update [m^2]
+  float inv_rest_density;
+  float dt;
+  int mode;
+  uint16_t min_neighbours;
+  int warm;
+
+  WELDSPH_HD SumAccum operator()(uint32_t i) const {
+    const float rate = DfsphDensityRate::eval(grid, kernel, cell_start, pos, vel, i, inv_rest_density);
+    float residual;
+    if (mode == 0) {
+      residual = density[i] * inv_rest_density + dt * rate - 1.0f;
+    } else {
+      residual = neighbours[i] >= min_neighbours ? dt * rate : 0.0f;
+    }
+    residual = fmaxf(residual, 0.0f);
+    const float dt2 = dt * dt;
+    if (warm) {
+      const float k = residual > 0.0f ? 0.5f * kappa[i] * dt2 : 0.0f;
+      k_step[i] = k;
+      kappa[i] = k / dt2;
+    } else {
+      const float k = residual * alpha[i];
+      k_step[i] = k;
+      kappa[i] += k / dt2;
+    }
+    return SumAccum{residual, residual};
+  }
+};
+
+struct DfsphVelocityUpdate {
+  UniformGrid grid;
+  SphKernel kernel;
+  const uint32_t* cell_start;
+  const Vec4* pos;
+  Vec4* vel;            // own entry only: safe in place
+  const float* k_step;
+  float inv_rest_density;
+  float inv_dt;
+
+  WELDSPH_HD void operator()(uint32_t i) const {
+    const Vec3 xi = xyz(pos[i]);
+    const float ki = k_step[i];
+    Vec3 dv{0.0f, 0.0f, 0.0f};
+    auto fluid = [&](uint32_t j, const Vec4& pj, Vec3 d, float r2) {
+      if (j == i) return;
+      dv -= (pj.w * inv_rest_density * (ki + k_step[j])) * kernel.gradW(d, sqrtf(r2));
+    };
+    auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {
+      dv -= (pb.w * inv_rest_density * ki) * kernel.gradW(d, sqrtf(r2));
+    };
+    for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, fluid, boundary);
+    Vec4 v = vel[i];
+    v.x += inv_dt * dv.x;
+    v.y += inv_dt * dv.y;
+    v.z += inv_dt * dv.z;
+    vel[i] = v;
+  }
+};
+
+struct AddAccel {
+  Vec4* vel;
+  const Vec4* accel;
+  float dt;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    const Vec4 a = accel[i];
+    Vec4 v = vel[i];
+    v.x += dt * a.x;
+    v.y += dt * a.y;
+    v.z += dt * a.z;
+    vel[i] = v;
+  }
+};
+
+// p = (kappa + kappa_v) rho^2 / rho0 for output.
+struct DfsphPressure {
+  const float* kappa;
+  const float* kappa_v;
+  const float* density;
+  float* pressure;
+  float inv_rest_density;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    const float rho = density[i];
+    pressure[i] = (kappa[i] + kappa_v[i]) * rho * rho * inv_rest_density;
+  }
+};
+
+}  // namespace weldsph

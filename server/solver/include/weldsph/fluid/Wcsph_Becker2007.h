@@ -1,0 +1,95 @@
+// Weakly compressible SPH (Becker & Teschner 2007) with the Tait equation of state
+//   p = B ((rho / rho0)^gamma - 1),  B = rho0 c^2 / gamma,  clamped at p >= 0 (no tension at the
+// free surface), and the symmetric pressure acceleration
+//   a_i = -sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad W_ij - sum_b psi_b (p_i / rho_i^2) grad W_ib.
+// Fluid particle mass m_j and boundary psi_b live in pos.w; p/rho^2 is packed into vel.w by the
+// density pass, so that the force loop reads two float4 per neighbour.
+#pragma once
+#include "weldsph/kernels/SphKernel.h"
+#include "weldsph/neighbours/UniformGrid.h"
+#include "weldsph/viscosity/ExplicitViscosity.h"
+
+namespace weldsph {
+
+// rho_i = sum_j m_j W_ij + sum_b psi_b W_ib, counting neighbours too.
+struct SphDensity {
+  WELDSPH_HD static float eval(const UniformGrid& grid, const SphKernel& kernel, const uint32_t* cell_start,
+                               const Vec4* pos, Vec3 xi, uint16_t& count) {
+    float rho = 0.0f;
+    uint32_t n = 0;
+    auto add = [&](uint32_t, const Vec4& pj, Vec3, float r2) {
+      rho += pj.w * kernel.W(sqrtf(r2));
+      ++n;
+    };
+    for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, add, add);
+    count = static_cast<uint16_t>(n > 65535u ? 65535u : n);
+    return rho;
+  }
+};
+
+struct WcsphDensity_Becker2007 {
+  UniformGrid grid;
+  SphKernel kernel;
+  const uint32_t* cell_start;
+  const Vec4* pos;
+  Vec4* vel;           // writes w = p / rho^2
+  float* density;
+  float* pressure;
+  uint16_t* neighbours;
+  float rest_density;
+  float stiffness;     // B
+  float gamma;
+
+  WELDSPH_HD void operator()(uint32_t i) const {
+    uint16_t count;
+    const float rho = SphDensity::eval(grid, kernel, cell_start, pos, xyz(pos[i]), count);
+    const float p = fmaxf(stiffness * (powf(rho / rest_density, gamma) - 1.0f), 0.0f);
+    density[i] = rho;
+    pressure[i] = p;
+    neighbours[i] = count;
+    vel[i].w = rho > 0.0f ? p / (rho * rho) : 0.0f;
+  }
+};
+
+// Pressure (optional), viscosity and gravity -> acceleration. With pressure off this is the
+// non-pressure force pass of DFSPH.
+template <bool kPressure>
+struct FluidForces {
+  UniformGrid grid;
+  SphKernel kernel;
+  ExplicitViscosity viscosity;
+  const uint32_t* cell_start;
+  const Vec4* pos;
+  const Vec4* vel;       // w = p / rho^2 when kPressure
+  const float* density;
+  Vec4* accel;
+  Vec3 gravity;
+
+  WELDSPH_HD void operator()(uint32_t i) const {
+    const Vec4 pi4 = pos[i];
+    const Vec4 vi4 = vel[i];
+    const Vec3 xi = xyz(pi4);
+    const Vec3 vi = xyz(vi4);
+    const float rho_i = density[i];
+    const float dpi = vi4.w;
+    Vec3 a = gravity;
+    auto fluid = [&](uint32_t j, const Vec4& pj, Vec3 d, float r2) {
+      if (j == i) return;
+      const float r = sqrtf(r2);
+      const Vec3 gw = kernel.gradW(d, r);
+      const Vec4 vj4 = vel[j];
+      if (kPressure) a -= (pj.w * (dpi + vj4.w)) * gw;
+      if (viscosity.model != kViscNone) {
+        const float W = viscosity.needs_W() ? kernel.W(r) : 0.0f;
+        a += viscosity.accel(pj.w, rho_i, density[j], vi - xyz(vj4), d, r2, gw, W);
+      }
+    };
+    auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {
+      if (kPressure) a -= (pb.w * dpi) * kernel.gradW(d, sqrtf(r2));
+    };
+    for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, fluid, boundary);
+    accel[i] = Vec4{a.x, a.y, a.z, 0.0f};
+  }
+};
+
+}  // namespace weldsph

@@ -1,0 +1,95 @@
+// Uniform grid neighbour search (cell size = support radius), cells ordered along a Z-curve.
+//
+// Cell coordinates are clamped into the grid. Clamping is monotone and shrinks distances, so two
+// particles closer than one cell always land in the same or adjacent cells: particles outside the
+// grid still find all their neighbours (their cells are merely crowded).
+//
+// Sort key of a particle = category * space + morton(cell): moving (fluid) particles first, then
+// static boundary particles, then dropped ones (one key, 2 * space). `cell_start` has 2 * space + 2
+// entries (an exclusive scan of the per-key counts), so the particles of key k are
+// [cell_start[k], cell_start[k + 1]).
+#pragma once
+#include "weldsph/core/Platform.h"
+
+namespace weldsph {
+
+constexpr int kMortonBitsPerAxis = 10;  // 1024 cells per axis at most
+constexpr int kMaxCellsPerAxis = 1 << kMortonBitsPerAxis;
+
+WELDSPH_HD uint32_t morton_spread(uint32_t v) {
+  v &= 0x3ffu;
+  v = (v | (v << 16)) & 0x030000ffu;
+  v = (v | (v << 8)) & 0x0300f00fu;
+  v = (v | (v << 4)) & 0x030c30c3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
+
+WELDSPH_HD uint32_t morton3(uint32_t x, uint32_t y, uint32_t z) {
+  return morton_spread(x) | (morton_spread(y) << 1) | (morton_spread(z) << 2);
+}
+
+struct UniformGrid {
+  float ox, oy, oz;  // grid origin [m]
+  float inv_cell;    // 1 / cell size [1/m]
+  int nx, ny, nz;    // cells per axis
+  uint32_t space;    // morton(nx-1, ny-1, nz-1) + 1: number of keys per category
+
+  WELDSPH_HD int clamp_cell(float f, int n) const {
+    // fmaxf/fminf return the non-NaN operand, so a NaN coordinate lands in cell 0.
+    const float c = fminf(fmaxf(f, 0.0f), static_cast<float>(n - 1));
+    return static_cast<int>(c);
+  }
+
+  WELDSPH_HD void cell_of(Vec3 p, int& cx, int& cy, int& cz) const {
+    cx = clamp_cell(floorf((p.x - ox) * inv_cell), nx);
+    cy = clamp_cell(floorf((p.y - oy) * inv_cell), ny);
+    cz = clamp_cell(floorf((p.z - oz) * inv_cell), nz);
+  }
+
+  WELDSPH_HD uint32_t cell_key(Vec3 p) const {
+    int cx, cy, cz;
+    cell_of(p, cx, cy, cz);
+    return morton3(static_cast<uint32_t>(cx), static_cast<uint32_t>(cy), static_cast<uint32_t>(cz));
+  }
+
+  WELDSPH_HD uint32_t dropped_key() const { return 2u * space; }
+  WELDSPH_HD uint32_t num_keys() const { return 2u * space + 1u; }
+};
+
+// Visits every fluid neighbour j (r_ij < h, i itself included) with on_fluid(j, xj, d = xi - xj, r2)
+// and every boundary neighbour b with on_boundary(b, xb, d, r2), over the 27 cells around xi.
+template <class OnFluid, class OnBoundary>
+WELDSPH_HD void for_each_neighbour(const UniformGrid& g, const uint32_t* cell_start, const Vec4* pos,
+                                   Vec3 xi, float h2, OnFluid&& on_fluid, OnBoundary&& on_boundary) {
+  int cx, cy, cz;
+  g.cell_of(xi, cx, cy, cz);
+  for (int z = cz - 1; z <= cz + 1; ++z) {
+    if (z < 0 || z >= g.nz) continue;
+    for (int y = cy - 1; y <= cy + 1; ++y) {
+      if (y < 0 || y >= g.ny) continue;
+      for (int x = cx - 1; x <= cx + 1; ++x) {
+        if (x < 0 || x >= g.nx) continue;
+        const uint32_t c = morton3(static_cast<uint32_t>(x), static_cast<uint32_t>(y), static_cast<uint32_t>(z));
+        uint32_t b = cell_start[c];
+        uint32_t e = cell_start[c + 1];
+        for (uint32_t j = b; j < e; ++j) {
+          const Vec4 pj = pos[j];
+          const Vec3 d = xi - xyz(pj);
+          const float r2 = norm2(d);
+          if (r2 < h2) on_fluid(j, pj, d, r2);
+        }
+        b = cell_start[g.space + c];
+        e = cell_start[g.space + c + 1];
+        for (uint32_t j = b; j < e; ++j) {
+          const Vec4 pj = pos[j];
+          const Vec3 d = xi - xyz(pj);
+          const float r2 = norm2(d);
+          if (r2 < h2) on_boundary(j, pj, d, r2);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace weldsph

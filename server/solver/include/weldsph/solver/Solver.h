@@ -1,0 +1,711 @@
+// The SPH solver, written once as a template over the backend (CpuBackend, CudaBackend).
+// A scene builds its own pass list from what it uses (method, boundaries, divergence solver);
+// each pass is timed and counted. Instantiated in SolverCpu.cpp and SolverCuda.cu.
+#pragma once
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "weldsph/boundary/BoundaryVolume_Akinci2012.h"
+#include "weldsph/boundary/DomainBox.h"
+#include "weldsph/checks/StepChecks.h"
+#include "weldsph/core/Config.h"
+#include "weldsph/fluid/Dfsph_Bender2017.h"
+#include "weldsph/fluid/Wcsph_Becker2007.h"
+#include "weldsph/integrate/SymplecticEuler.h"
+#include "weldsph/kernels/SphKernel.h"
+#include "weldsph/neighbours/CountingSort.h"
+#include "weldsph/neighbours/UniformGrid.h"
+#include "weldsph/solver/Buffers.h"
+#include "weldsph/solver/SolverBase.h"
+#include "weldsph/timestep/AdaptiveTimeStep.h"
+
+namespace weldsph {
+
+struct AddConstantAccel {
+  Vec4* vel;
+  Vec3 dv;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    vel[i].x += dv.x;
+    vel[i].y += dv.y;
+    vel[i].z += dv.z;
+  }
+};
+
+struct QuantizeById {
+  const Vec4* pos;
+  const uint32_t* id;
+  const uint8_t* flags;
+  float lo[3];
+  float scale[3];  // levels / (hi - lo)
+  float levels;
+  uint16_t* out_q;
+  uint8_t* out_alive;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    const Vec4 p = pos[i];
+    const float x[3] = {p.x, p.y, p.z};
+    const uint32_t k = id[i];
+    for (int c = 0; c < 3; ++c) {
+      const float q = clampf((x[c] - lo[c]) * scale[c], 0.0f, levels);  // NaN -> 0
+      out_q[3 * k + c] = static_cast<uint16_t>(q + 0.5f > levels ? levels : q + 0.5f);
+    }
+    out_alive[k] = (flags[i] & kFlagDropped) ? 0 : 1;
+  }
+};
+
+template <class B>
+class Solver final : public SolverBase {
+ public:
+  template <class... BackendArgs>
+  Solver(const SolverConfig& cfg, const InitialParticles& init, BackendArgs... args)
+      : be_(args...), cfg_(cfg) {
+    validate_config();
+    setup_geometry(init);
+    allocate(init);
+    upload(init);
+    build_pass_list();
+    initialise();
+  }
+
+  // ---- SolverBase -------------------------------------------------------------------------
+  void step(int n) override {
+    for (int s = 0; s < n; ++s) step_once(std::numeric_limits<double>::infinity());
+  }
+
+  int64_t advance(double duration) override {
+    if (!(duration >= 0.0)) throw SolverError("advance: duration must be >= 0 s, got " + std::to_string(duration));
+    const double t_end = time_ + duration;
+    int64_t taken = 0;
+    // Stop within a rounding error of the target instead of taking a vanishing step.
+    while (time_ < t_end - 1e-9 * std::max(1.0, std::fabs(t_end))) {
+      step_once(t_end - time_);
+      ++taken;
+    }
+    return taken;
+  }
+
+  double time() const override { return time_; }
+  int64_t steps() const override { return steps_; }
+  double dt() const override { return dt_; }
+  std::string dt_limit() const override { return dt_limit_; }
+  uint32_t count_total() const override { return n_total_; }
+  uint32_t count_fluid() const override { return n_fluid_; }
+  uint32_t count_boundary() const override { return n_boundary_; }
+  uint32_t count_dropped() const override { return n_dropped_; }
+  uint32_t capacity() const override { return capacity_; }
+
+  std::vector<std::string> pass_list() const override {
+    std::vector<std::string> out;
+    for (const auto& p : init_passes_) {
+      bool in_step = false;
+      for (const auto& q : step_passes_) in_step = in_step || q == p;
+      if (!in_step) out.push_back(p);
+    }
+    for (const auto& q : step_passes_) out.push_back(q);
+    return out;
+  }
+
+  std::vector<PassTiming> timings() const override {
+    std::vector<PassTiming> out;
+    for (size_t k = 0; k < pass_names_.size(); ++k) out.push_back(PassTiming{pass_names_[k], ms_[k], calls_[k]});
+    return out;
+  }
+
+  void reset_timings() override {
+    std::fill(ms_.begin(), ms_.end(), 0.0);
+    std::fill(calls_.begin(), calls_.end(), 0);
+  }
+
+  SolverStats stats() override {
+    SolverStats s;
+    if (n_fluid_ > 0) {
+      const NeighbourSum ns = be_.template reduce<NeighbourSum>(n_fluid_, CountNeighbours{nbrs_.get()});
+      s.neighbours_avg = ns.sum / n_fluid_;
+      s.neighbours_max = ns.max;
+    }
+    s.pressure_iterations = last_pressure_iterations_;
+    s.divergence_iterations = last_divergence_iterations_;
+    s.density_error = last_density_error_;
+    s.divergence_error = last_divergence_error_;
+    s.pressure_iterations_avg = steps_ ? double(total_pressure_iterations_) / steps_ : 0.0;
+    s.divergence_iterations_avg = steps_ ? double(total_divergence_iterations_) / steps_ : 0.0;
+    s.rho_max = rho_max_;
+    s.vmax = vmax_;
+    s.particle_mass = particle_mass_;
+    s.wanted_dt = wanted_dt_;
+    s.grid_cells[0] = grid_.nx;
+    s.grid_cells[1] = grid_.ny;
+    s.grid_cells[2] = grid_.nz;
+    s.cell_keys = grid_.num_keys();
+    return s;
+  }
+
+  std::vector<std::string> field_names() const override {
+    std::vector<std::string> f = {"position", "velocity", "density", "pressure", "id", "kind",
+                                  "flags", "mass", "boundary_psi", "neighbours"};
+    if (cfg_.method == kDfsph) {
+      f.push_back("alpha");
+      f.push_back("kappa");
+      f.push_back("kappa_v");
+    }
+    return f;
+  }
+
+  bool has_field(const std::string& name) const override {
+    for (const auto& f : field_names())
+      if (f == name) return true;
+    return false;
+  }
+
+  FieldInfo field_info(const std::string& name) const override {
+    if (!has_field(name)) throw SolverError("unknown field '" + name + "'");
+    if (name == "position" || name == "velocity") return FieldInfo{kF32, 3};
+    if (name == "id") return FieldInfo{kU32, 1};
+    if (name == "kind" || name == "flags") return FieldInfo{kU8, 1};
+    if (name == "neighbours") return FieldInfo{kU16, 1};
+    return FieldInfo{kF32, 1};
+  }
+
+  void copy_field(const std::string& name, void* dst) override {
+    const FieldInfo info = field_info(name);
+    (void)info;
+    const uint32_t n = n_total_;
+    if (name == "position" || name == "velocity" || name == "mass" || name == "boundary_psi") {
+      std::vector<Vec4> tmp(n);
+      be_.copy_to_host(tmp.data(), (name == "velocity" ? vel_.cur() : pos_.cur()), n * sizeof(Vec4));
+      float* out = static_cast<float*>(dst);
+      if (name == "position" || name == "velocity") {
+        for (uint32_t i = 0; i < n; ++i) {
+          out[3 * i] = tmp[i].x;
+          out[3 * i + 1] = tmp[i].y;
+          out[3 * i + 2] = tmp[i].z;
+        }
+      } else {
+        std::vector<uint8_t> kind(n);
+        be_.copy_to_host(kind.data(), kind_.cur(), n);
+        const uint8_t want = name == "mass" ? kFluid : kBoundary;
+        for (uint32_t i = 0; i < n; ++i) out[i] = kind[i] == want ? tmp[i].w : 0.0f;
+      }
+      return;
+    }
+    if (name == "id") return be_.copy_to_host(dst, id_.cur(), n * sizeof(uint32_t));
+    if (name == "kind") return be_.copy_to_host(dst, kind_.cur(), n);
+    if (name == "flags") return be_.copy_to_host(dst, flags_.cur(), n);
+    if (name == "kappa") return be_.copy_to_host(dst, kappa_.cur(), n * sizeof(float));
+    if (name == "kappa_v") return be_.copy_to_host(dst, kappa_v_.cur(), n * sizeof(float));
+    // Fluid-only scratch fields: valid on [0, n_fluid), zero elsewhere.
+    if (name == "neighbours") {
+      uint16_t* out = static_cast<uint16_t*>(dst);
+      std::fill(out, out + n, uint16_t(0));
+      be_.copy_to_host(out, nbrs_.get(), n_fluid_ * sizeof(uint16_t));
+      return;
+    }
+    const float* src = name == "density" ? density_.get() : name == "pressure" ? pressure_.get() : alpha_.get();
+    float* out = static_cast<float*>(dst);
+    std::fill(out, out + n, 0.0f);
+    be_.copy_to_host(out, src, n_fluid_ * sizeof(float));
+  }
+
+  void set_field(const std::string& name, const void* src) override {
+    if (name != "position" && name != "velocity")
+      throw SolverError("set_field: only 'position' and 'velocity' can be set, not '" + name + "'");
+    const uint32_t n = n_total_;
+    Vec4* dev = name == "position" ? pos_.cur() : vel_.cur();
+    std::vector<Vec4> tmp(n);
+    be_.copy_to_host(tmp.data(), dev, n * sizeof(Vec4));
+    const float* in = static_cast<const float*>(src);
+    for (uint32_t i = 0; i < n; ++i) {
+      tmp[i].x = in[3 * i];
+      tmp[i].y = in[3 * i + 1];
+      tmp[i].z = in[3 * i + 2];
+    }
+    be_.copy_to_device(dev, tmp.data(), n * sizeof(Vec4));
+    if (name == "velocity") refresh_vmax();
+  }
+
+  void export_quantized(const float lo[3], const float hi[3], int bits, uint16_t* out_q, uint8_t* out_alive) override {
+    if (bits < 1 || bits > 16) throw SolverError("export_quantized: bits must be in [1, 16], got " + std::to_string(bits));
+    QuantizeById q;
+    q.pos = pos_.cur();
+    q.id = id_.cur();
+    q.flags = flags_.cur();
+    q.levels = static_cast<float>((1u << bits) - 1u);
+    for (int c = 0; c < 3; ++c) {
+      if (!(hi[c] > lo[c])) throw SolverError("export_quantized: hi must exceed lo on every axis");
+      q.lo[c] = lo[c];
+      q.scale[c] = q.levels / (hi[c] - lo[c]);
+    }
+    if (quant_.empty()) {
+      quant_ = Buffer<B, uint16_t>(&be_, size_t(capacity_) * 3);
+      quant_alive_ = Buffer<B, uint8_t>(&be_, capacity_);
+    }
+    q.out_q = quant_.get();
+    q.out_alive = quant_alive_.get();
+    be_.for_each(n_total_, q);
+    be_.copy_to_host(out_q, quant_.get(), size_t(n_total_) * 3 * sizeof(uint16_t));
+    be_.copy_to_host(out_alive, quant_alive_.get(), n_total_);
+  }
+
+  void neighbour_pairs(std::vector<uint32_t>& a, std::vector<uint32_t>& b) override {
+    resort();
+    const uint32_t n = n_fluid_ + n_boundary_;
+    std::vector<Vec4> pos(n);
+    std::vector<uint32_t> ids(n), cells(grid_.num_keys() + 1);
+    be_.copy_to_host(pos.data(), pos_.cur(), n * sizeof(Vec4));
+    be_.copy_to_host(ids.data(), id_.cur(), n * sizeof(uint32_t));
+    be_.copy_to_host(cells.data(), cell_start_.get(), cells.size() * sizeof(uint32_t));
+    a.clear();
+    b.clear();
+    for (uint32_t i = 0; i < n; ++i) {
+      auto add = [&](uint32_t j, const Vec4&, Vec3, float) {
+        if (j == i) return;
+        a.push_back(ids[i]);
+        b.push_back(ids[j]);
+      };
+      for_each_neighbour(grid_, cells.data(), pos.data(), xyz(pos[i]), kernel_.h2, add, add);
+    }
+  }
+
+  std::string backend() const override { return B::kName; }
+  std::string device_name() const override { return be_.device_name(); }
+  int threads() const override { return be_.threads(); }
+  const SolverConfig& config() const override { return cfg_; }
+
+ private:
+  // ---- setup ------------------------------------------------------------------------------
+  void validate_config() {
+    auto fail = [](const std::string& m) { throw SolverError("invalid solver settings: " + m); };
+    if (!(cfg_.spacing > 0.0f)) fail("spacing must be > 0");
+    if (!(cfg_.support_factor >= 1.0f)) fail("support_factor must be >= 1");
+    if (!(cfg_.rest_density > 0.0f)) fail("rest_density must be > 0");
+    if (!(cfg_.dt_max > 0.0f) || !(cfg_.dt_min >= 0.0f) || cfg_.dt_min > cfg_.dt_max) fail("need 0 <= dt_min <= dt_max, dt_max > 0");
+    if (!(cfg_.cfl > 0.0f)) fail("cfl must be > 0");
+    if (cfg_.method == kWcsph && !(cfg_.sound_speed > 0.0f)) fail("sound_speed must be > 0 for WCSPH");
+    if (cfg_.method != kWcsph && cfg_.method != kDfsph) fail("unknown method");
+    for (int a = 0; a < 3; ++a)
+      if (!(cfg_.domain_max[a] > cfg_.domain_min[a])) fail("domain max must exceed min on every axis");
+  }
+
+  void setup_geometry(const InitialParticles& init) {
+    h_ = cfg_.support_factor * cfg_.spacing;
+    kernel_ = SphKernel::make(cfg_.kernel, static_cast<float>(h_));
+    box_ = DomainBox::make(cfg_);
+    UniformGrid g;
+    g.ox = cfg_.domain_min[0];
+    g.oy = cfg_.domain_min[1];
+    g.oz = cfg_.domain_min[2];
+    g.inv_cell = static_cast<float>(1.0 / h_);
+    int* dims[3] = {&g.nx, &g.ny, &g.nz};
+    const char* axis = "xyz";
+    for (int a = 0; a < 3; ++a) {
+      const double span = double(cfg_.domain_max[a]) - cfg_.domain_min[a];
+      const double cells = std::ceil(span / h_);
+      if (cells > kMaxCellsPerAxis) {
+        std::ostringstream m;
+        m << "grid: the domain spans " << cells << " cells of " << h_ << " m along " << axis[a] << "; at most "
+          << kMaxCellsPerAxis << " (increase the spacing or shrink the domain)";
+        throw SolverError(m.str());
+      }
+      *dims[a] = std::max(1, static_cast<int>(cells));
+    }
+    g.space = morton3(g.nx - 1, g.ny - 1, g.nz - 1) + 1u;
+    if (g.space > cfg_.max_cells) {
+      std::ostringstream m;
+      m << "grid: " << g.nx << " x " << g.ny << " x " << g.nz << " cells need a Morton key space of " << g.space
+        << " > max_cells " << cfg_.max_cells << " (increase the spacing or shrink the domain)";
+      throw SolverError(m.str());
+    }
+    grid_ = g;
+    capacity_ = cfg_.capacity ? cfg_.capacity : init.n;
+    if (init.n > capacity_)
+      throw SolverError("particle count " + std::to_string(init.n) + " exceeds capacity " + std::to_string(capacity_));
+    // Fluid mass from the rest lattice: a particle inside a full lattice at the spacing has rho0.
+    double sum = 0.0;
+    const int r = static_cast<int>(std::ceil(cfg_.support_factor)) + 1;
+    for (int i = -r; i <= r; ++i)
+      for (int j = -r; j <= r; ++j)
+        for (int k = -r; k <= r; ++k) {
+          const double d = cfg_.spacing * std::sqrt(double(i * i + j * j + k * k));
+          sum += kernel_.W(static_cast<float>(d));
+        }
+    particle_mass_ = cfg_.rest_density / sum;
+  }
+
+  void allocate(const InitialParticles& init) {
+    (void)init;
+    const size_t n = capacity_;
+    // Core group: every scene.
+    pos_ = PingPong<B, Vec4>(&be_, n);
+    vel_ = PingPong<B, Vec4>(&be_, n);
+    id_ = PingPong<B, uint32_t>(&be_, n);
+    kind_ = PingPong<B, uint8_t>(&be_, n);
+    flags_ = PingPong<B, uint8_t>(&be_, n);
+    keys_ = Buffer<B, uint32_t>(&be_, n);
+    perm_ = Buffer<B, uint32_t>(&be_, n);
+    cell_start_ = Buffer<B, uint32_t>(&be_, size_t(grid_.num_keys()) + 1);
+    // Fluid group.
+    density_ = Buffer<B, float>(&be_, n);
+    pressure_ = Buffer<B, float>(&be_, n);
+    nbrs_ = Buffer<B, uint16_t>(&be_, n);
+    accel_ = Buffer<B, Vec4>(&be_, n);
+    // DFSPH group, only where the method needs it.
+    if (cfg_.method == kDfsph) {
+      alpha_ = Buffer<B, float>(&be_, n);
+      k_step_ = Buffer<B, float>(&be_, n);
+      kappa_ = PingPong<B, float>(&be_, n);
+      kappa_v_ = PingPong<B, float>(&be_, n);
+    }
+    // Thermal group (issue 3: temperature, enthalpy, liquid fraction, material id) goes here,
+    // allocated only when the scene has heat, and registered in gather_fields().
+  }
+
+  void upload(const InitialParticles& init) {
+    const uint32_t n = init.n;
+    std::vector<Vec4> pos(n), vel(n);
+    std::vector<uint32_t> ids(n);
+    std::vector<uint8_t> kind(n), flags(n, 0);
+    n_fluid_ = n_boundary_ = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint8_t k = init.kinds[i];
+      if (k != kFluid && k != kBoundary) throw SolverError("particle " + std::to_string(i) + ": unknown kind " + std::to_string(k));
+      kind[i] = k;
+      ids[i] = i;
+      const bool fluid = k == kFluid;
+      (fluid ? n_fluid_ : n_boundary_)++;
+      pos[i] = Vec4{init.positions[3 * i], init.positions[3 * i + 1], init.positions[3 * i + 2],
+                    fluid ? static_cast<float>(particle_mass_) : 0.0f};
+      if (fluid && init.velocities)
+        vel[i] = Vec4{init.velocities[3 * i], init.velocities[3 * i + 1], init.velocities[3 * i + 2], 0.0f};
+      else
+        vel[i] = Vec4{0.0f, 0.0f, 0.0f, 0.0f};
+    }
+    n_total_ = n;
+    n_dropped_ = 0;
+    sort_range_ = n;
+    be_.copy_to_device(pos_.cur(), pos.data(), n * sizeof(Vec4));
+    be_.copy_to_device(vel_.cur(), vel.data(), n * sizeof(Vec4));
+    be_.copy_to_device(id_.cur(), ids.data(), n * sizeof(uint32_t));
+    be_.copy_to_device(kind_.cur(), kind.data(), n);
+    be_.copy_to_device(flags_.cur(), flags.data(), n);
+    be_.fill_bytes(density_.get(), 0, capacity_ * sizeof(float));
+    be_.fill_bytes(pressure_.get(), 0, capacity_ * sizeof(float));
+    be_.fill_bytes(nbrs_.get(), 0, capacity_ * sizeof(uint16_t));
+    if (cfg_.method == kDfsph) {
+      be_.fill_bytes(kappa_.cur(), 0, capacity_ * sizeof(float));
+      be_.fill_bytes(kappa_v_.cur(), 0, capacity_ * sizeof(float));
+      be_.fill_bytes(alpha_.get(), 0, capacity_ * sizeof(float));
+      be_.fill_bytes(k_step_.get(), 0, capacity_ * sizeof(float));
+    }
+  }
+
+  void build_pass_list() {
+    init_passes_ = {"sort"};
+    if (n_boundary_ > 0) init_passes_.push_back("boundary_volume");
+    if (cfg_.method == kWcsph) {
+      init_passes_.push_back("density");
+      step_passes_ = {"sort", "density", "forces", "integrate", "checks"};
+    } else {
+      init_passes_.push_back("density_factor");
+      step_passes_ = {"sort", "density_factor"};
+      if (cfg_.divergence_solver) step_passes_.push_back("divergence_solve");
+      step_passes_.push_back("non_pressure_forces");
+      step_passes_.push_back("pressure_solve");
+      step_passes_.push_back("integrate");
+      step_passes_.push_back("checks");
+    }
+    init_passes_.push_back("checks");
+    for (const auto& p : init_passes_) pass_index(p);
+    for (const auto& p : step_passes_) pass_index(p);
+  }
+
+  int pass_index(const std::string& name) {
+    auto it = pass_ids_.find(name);
+    if (it != pass_ids_.end()) return it->second;
+    const int k = static_cast<int>(pass_names_.size());
+    pass_ids_[name] = k;
+    pass_names_.push_back(name);
+    ms_.push_back(0.0);
+    calls_.push_back(0);
+    return k;
+  }
+
+  template <class Fn>
+  void run_pass(const char* name, Fn&& fn) {
+    const int k = pass_ids_.at(name);
+    if (cfg_.profile) be_.pass_begin(k);
+    fn();
+    if (cfg_.profile) be_.pass_end(k, ms_);
+    ++calls_[k];
+  }
+
+  void initialise() {
+    run_pass("sort", [&] { sort(); });
+    if (n_boundary_ > 0) run_pass("boundary_volume", [&] { boundary_volume(); });
+    if (cfg_.method == kWcsph)
+      run_pass("density", [&] { wcsph_density(); });
+    else
+      run_pass("density_factor", [&] { dfsph_density_factor(); });
+    run_pass("checks", [&] { checks(); });
+    if (cfg_.profile) be_.harvest_timings(ms_);
+  }
+
+  // ---- passes -----------------------------------------------------------------------------
+  void sort() {
+    const uint32_t n = sort_range_;
+    be_.for_each(n, ComputeSortKeys{grid_, pos_.cur(), kind_.cur(), flags_.cur(), keys_.get()});
+    be_.sort_by_key(n, keys_.get(), grid_.num_keys(), perm_.get(), cell_start_.get());
+    gather(n, pos_);
+    gather(n, vel_);
+    gather(n, id_);
+    gather(n, kind_);
+    gather(n, flags_);
+    if (cfg_.method == kDfsph) {
+      gather(n, kappa_);
+      gather(n, kappa_v_);
+    }
+    sort_range_ = n_fluid_ + n_boundary_;
+  }
+
+  template <class T>
+  void gather(uint32_t n, PingPong<B, T>& f) {
+    be_.for_each(n, GatherField<T>{perm_.get(), f.cur(), f.alt()});
+    // Entries past the sorted range (particles dropped in earlier steps) stay where they are.
+    if (n < n_total_) be_.copy_on_device(f.alt() + n, f.cur() + n, size_t(n_total_ - n) * sizeof(T));
+    f.flip();
+  }
+
+  void boundary_volume() {
+    Buffer<B, float> psi(&be_, n_boundary_);
+    be_.for_each(n_boundary_, BoundaryVolume_Akinci2012{grid_, kernel_, cell_start_.get(), pos_.cur(), n_fluid_,
+                                                        cfg_.rest_density, psi.get()});
+    be_.for_each(n_boundary_, StoreBoundaryPsi{pos_.cur(), n_fluid_, psi.get()});
+    be_.sync();
+  }
+
+  void wcsph_density() {
+    const float B_ = cfg_.rest_density * cfg_.sound_speed * cfg_.sound_speed / cfg_.eos_gamma;
+    be_.for_each(n_fluid_, WcsphDensity_Becker2007{grid_, kernel_, cell_start_.get(), pos_.cur(), vel_.cur(),
+                                                   density_.get(), pressure_.get(), nbrs_.get(), cfg_.rest_density,
+                                                   B_, cfg_.eos_gamma});
+  }
+
+  void dfsph_density_factor() {
+    be_.for_each(n_fluid_, DfsphDensityFactor_Bender2017{grid_, kernel_, cell_start_.get(), pos_.cur(),
+                                                         density_.get(), alpha_.get(), nbrs_.get(),
+                                                         1.0f / cfg_.rest_density});
+  }
+
+  void forces(bool with_pressure) {
+    const Vec3 g{cfg_.gravity[0], cfg_.gravity[1], cfg_.gravity[2]};
+    const ExplicitViscosity visc = ExplicitViscosity::make(cfg_, static_cast<float>(h_), static_cast<float>(dt_));
+    if (with_pressure) {
+      be_.for_each(n_fluid_, FluidForces<true>{grid_, kernel_, visc, cell_start_.get(), pos_.cur(), vel_.cur(),
+                                               density_.get(), accel_.get(), g});
+    } else {
+      be_.for_each(n_fluid_, FluidForces<false>{grid_, kernel_, visc, cell_start_.get(), pos_.cur(), vel_.cur(),
+                                                density_.get(), accel_.get(), g});
+    }
+  }
+
+  void dfsph_non_pressure_forces() {
+    const float dt = static_cast<float>(dt_);
+    if (cfg_.viscosity_model == kViscNone) {
+      be_.for_each(n_fluid_, AddConstantAccel{vel_.cur(), Vec3{dt * cfg_.gravity[0], dt * cfg_.gravity[1],
+                                                               dt * cfg_.gravity[2]}});
+      return;
+    }
+    forces(false);
+    be_.for_each(n_fluid_, AddAccel{vel_.cur(), accel_.get(), dt});
+  }
+
+  // Jacobi iterations of one DFSPH solver; returns iterations, sets the mean residual.
+  int dfsph_solve(PingPong<B, float>& kappa, int mode, float tolerance, int min_it, int max_it, double& error) {
+    const float dt = static_cast<float>(dt_);
+    const float inv_rho0 = 1.0f / cfg_.rest_density;
+    const DfsphVelocityUpdate update{grid_, kernel_, cell_start_.get(), pos_.cur(), vel_.cur(), k_step_.get(),
+                                     inv_rho0, 1.0f / dt};
+    DfsphStiffnessUpdate stiffness{grid_,       kernel_,       cell_start_.get(), pos_.cur(), vel_.cur(),
+                                   density_.get(), alpha_.get(), nbrs_.get(),     kappa.cur(), k_step_.get(),
+                                   inv_rho0,    dt,            mode,              min_neighbours(), 1};
+    be_.template reduce<SumAccum>(n_fluid_, stiffness);
+    be_.for_each(n_fluid_, update);
+    stiffness.warm = 0;
+    int it = 0;
+    error = 0.0;
+    while (it < max_it) {
+      const SumAccum r = be_.template reduce<SumAccum>(n_fluid_, stiffness);
+      be_.for_each(n_fluid_, update);
+      ++it;
+      error = n_fluid_ ? r.sum / n_fluid_ : 0.0;
+      if (!std::isfinite(error)) break;  // the checks pass names the particle
+      if (error <= tolerance && it >= min_it) break;
+    }
+    return it;
+  }
+
+  uint16_t min_neighbours() const {
+    // 60% of a full neighbourhood at rest: fewer means a free surface, where the divergence
+    // solver must not pull particles together.
+    const double full = 4.0 / 3.0 * kPi * std::pow(cfg_.support_factor, 3.0);
+    return static_cast<uint16_t>(0.6 * full);
+  }
+
+  void integrate(bool with_accel) {
+    be_.for_each(n_fluid_, SymplecticEuler{pos_.cur(), vel_.cur(), with_accel ? accel_.get() : nullptr,
+                                           flags_.cur(), box_, static_cast<float>(dt_)});
+    if (cfg_.method == kDfsph)
+      be_.for_each(n_fluid_, DfsphPressure{kappa_.cur(), kappa_v_.cur(), density_.get(), pressure_.get(),
+                                           1.0f / cfg_.rest_density});
+  }
+
+  void checks() {
+    const float rho_limit = cfg_.density_limit * cfg_.rest_density;
+    const CheckAccum r = be_.template reduce<CheckAccum>(
+        n_fluid_, StepChecks{pos_.cur(), vel_.cur(), density_.get(), flags_.cur(), rho_limit});
+    if (r.bad_index != 0xffffffffu) fail_on_particle(r);
+    vmax_ = std::sqrt(double(r.vmax2));
+    rho_max_ = r.rho_max;
+    if (r.dropped) {
+      // Dropped particles stay in place until the next sort moves them behind the live ones.
+      n_dropped_ += r.dropped;
+      n_fluid_ -= r.dropped;
+    }
+  }
+
+  void refresh_vmax() {
+    const CheckAccum r = be_.template reduce<CheckAccum>(
+        n_fluid_, StepChecks{pos_.cur(), vel_.cur(), density_.get(), flags_.cur(), 3.4e38f});
+    if (r.bad_index == 0xffffffffu) vmax_ = std::sqrt(double(r.vmax2));
+  }
+
+  [[noreturn]] void fail_on_particle(const CheckAccum& r) {
+    const uint32_t i = r.bad_index;
+    uint32_t id = 0;
+    Vec4 p, v;
+    float rho = 0.0f;
+    be_.copy_to_host(&id, id_.cur() + i, sizeof id);
+    be_.copy_to_host(&p, pos_.cur() + i, sizeof p);
+    be_.copy_to_host(&v, vel_.cur() + i, sizeof v);
+    be_.copy_to_host(&rho, density_.get() + i, sizeof rho);
+    std::ostringstream m;
+    m.precision(6);
+    m << "step " << (steps_ + 1) << " (t = " << time_ << " s): particle " << id << ": ";
+    switch (r.bad_code) {
+      case kCheckPosition: m << "position is not finite: (" << p.x << ", " << p.y << ", " << p.z << ") m"; break;
+      case kCheckVelocity: m << "velocity is not finite: (" << v.x << ", " << v.y << ", " << v.z << ") m/s"; break;
+      case kCheckDensity: m << "density is not finite: " << rho << " kg/m^3"; break;
+      default:
+        m << "runaway density: " << rho << " kg/m^3 exceeds density_limit " << cfg_.density_limit
+          << " x rest density " << cfg_.rest_density << " kg/m^3";
+    }
+    m << " [" << B::kName << " backend]";
+    failed_ = m.str();
+    throw SolverError(failed_);
+  }
+
+  // Re-sorts and refreshes the per-order fields, for queries between steps.
+  void resort() {
+    sort();
+    if (cfg_.method == kWcsph) {
+      wcsph_density();
+    } else {
+      dfsph_density_factor();
+      be_.for_each(n_fluid_, DfsphPressure{kappa_.cur(), kappa_v_.cur(), density_.get(), pressure_.get(),
+                                           1.0f / cfg_.rest_density});
+    }
+    be_.sync();
+  }
+
+  // ---- one step ---------------------------------------------------------------------------
+  void step_once(double remaining) {
+    if (!failed_.empty()) throw SolverError("the run stopped earlier and cannot continue: " + failed_);
+    const double g = std::sqrt(double(cfg_.gravity[0]) * cfg_.gravity[0] + double(cfg_.gravity[1]) * cfg_.gravity[1] +
+                               double(cfg_.gravity[2]) * cfg_.gravity[2]);
+    // The speed at the end of the last step plus what gravity adds over one step.
+    const TimeStepChoice ts = choose_time_step(cfg_, vmax_ + g * dt_, h_);
+    wanted_dt_ = ts.wanted;
+    if (ts.dt < cfg_.dt_min) {
+      std::ostringstream m;
+      m << "step " << (steps_ + 1) << " (t = " << time_ << " s): the time step " << ts.dt << " s (limit '" << ts.limit
+        << "', max speed " << vmax_ << " m/s) is below dt_min " << cfg_.dt_min << " s";
+      failed_ = m.str();
+      throw SolverError(failed_);
+    }
+    dt_ = ts.dt;
+    dt_limit_ = ts.limit;
+    if (remaining < dt_) {
+      dt_ = remaining;
+      dt_limit_ = "end";
+    }
+    if (cfg_.method == kWcsph) {
+      run_pass("sort", [&] { sort(); });
+      run_pass("density", [&] { wcsph_density(); });
+      run_pass("forces", [&] { forces(true); });
+      run_pass("integrate", [&] { integrate(true); });
+    } else {
+      run_pass("sort", [&] { sort(); });
+      run_pass("density_factor", [&] { dfsph_density_factor(); });
+      if (cfg_.divergence_solver) {
+        run_pass("divergence_solve", [&] {
+          last_divergence_iterations_ = dfsph_solve(kappa_v_, 1, cfg_.divergence_tolerance, 1,
+                                                    cfg_.max_divergence_iterations, last_divergence_error_);
+        });
+        total_divergence_iterations_ += last_divergence_iterations_;
+      }
+      run_pass("non_pressure_forces", [&] { dfsph_non_pressure_forces(); });
+      run_pass("pressure_solve", [&] {
+        last_pressure_iterations_ = dfsph_solve(kappa_, 0, cfg_.density_tolerance, cfg_.min_iterations,
+                                                cfg_.max_iterations, last_density_error_);
+      });
+      total_pressure_iterations_ += last_pressure_iterations_;
+      run_pass("integrate", [&] { integrate(false); });
+    }
+    run_pass("checks", [&] { checks(); });
+    time_ += dt_;
+    ++steps_;
+    if (cfg_.profile) be_.harvest_timings(ms_);
+  }
+
+  // ---- state ------------------------------------------------------------------------------
+  B be_;
+  SolverConfig cfg_;
+  double h_ = 0.0;
+  double particle_mass_ = 0.0;
+  SphKernel kernel_{};
+  DomainBox box_{};
+  UniformGrid grid_{};
+  uint32_t capacity_ = 0, n_total_ = 0, n_fluid_ = 0, n_boundary_ = 0, n_dropped_ = 0, sort_range_ = 0;
+
+  PingPong<B, Vec4> pos_, vel_;  // pos.w: fluid mass or boundary psi; vel.w: p / rho^2 (WCSPH)
+  PingPong<B, uint32_t> id_;
+  PingPong<B, uint8_t> kind_, flags_;
+  PingPong<B, float> kappa_, kappa_v_;  // DFSPH warm start
+  Buffer<B, uint32_t> keys_, perm_, cell_start_;
+  Buffer<B, float> density_, pressure_, alpha_, k_step_;
+  Buffer<B, uint16_t> nbrs_;
+  Buffer<B, Vec4> accel_;
+  Buffer<B, uint16_t> quant_;
+  Buffer<B, uint8_t> quant_alive_;
+
+  std::vector<std::string> init_passes_, step_passes_, pass_names_;
+  std::map<std::string, int> pass_ids_;
+  std::vector<double> ms_;
+  std::vector<uint64_t> calls_;
+
+  double time_ = 0.0, dt_ = 0.0, vmax_ = 0.0, rho_max_ = 0.0, wanted_dt_ = 0.0;
+  int64_t steps_ = 0;
+  std::string dt_limit_ = "none";
+  std::string failed_;
+  int last_pressure_iterations_ = 0, last_divergence_iterations_ = 0;
+  int64_t total_pressure_iterations_ = 0, total_divergence_iterations_ = 0;
+  double last_density_error_ = 0.0, last_divergence_error_ = 0.0;
+};
+
+}  // namespace weldsph

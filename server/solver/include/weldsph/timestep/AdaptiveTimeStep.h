@@ -1,0 +1,41 @@
+// Adaptive time step from the strictest active limit (host-side arithmetic, once per step).
+#pragma once
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "weldsph/core/Config.h"
+
+namespace weldsph {
+
+struct TimeStepChoice {
+  double dt;
+  const char* limit;  // "cfl", "sound", "viscous", "body_force", "dt_max", "end"
+  double wanted;      // the step the physics allows, before the dt_max bound
+};
+
+inline TimeStepChoice choose_time_step(const SolverConfig& c, double vmax, double h) {
+  const double inf = std::numeric_limits<double>::infinity();
+  TimeStepChoice best{inf, "dt_max", inf};
+  auto consider = [&](double dt, const char* name) {
+    if (dt < best.dt) best = TimeStepChoice{dt, name, dt};
+  };
+  const double s = c.spacing;
+  if (vmax > 0.0) consider(c.cfl * s / vmax, "cfl");
+  if (c.method == kWcsph) consider(c.cfl * s / (c.sound_speed + vmax), "sound");
+  double nu = 0.0;
+  if (c.viscosity_model == kViscLaminar) nu = c.kinematic_viscosity;
+  if (c.viscosity_model == kViscArtificial) nu = c.viscosity_coefficient * c.sound_speed * h / 10.0;
+  if (nu > 0.0) consider(0.125 * s * s / nu, "viscous");
+  const double g = std::sqrt(double(c.gravity[0]) * c.gravity[0] + double(c.gravity[1]) * c.gravity[1] +
+                             double(c.gravity[2]) * c.gravity[2]);
+  if (g > 0.0) consider(c.body_force_factor * std::sqrt(h / g), "body_force");
+  best.wanted = best.dt;
+  if (c.dt_max < best.dt) {
+    best.dt = c.dt_max;
+    best.limit = "dt_max";
+  }
+  return best;
+}
+
+}  // namespace weldsph
