@@ -163,6 +163,11 @@ def invalid_cases() -> list[dict]:
     # one byte over the default client limit: "pad" zero bytes follow the hex (keeps the file small)
     big = pack({"v": 1, "t": "ping", "pad": b"\x00" * 65536})
     out.append({"name": "oversized", "hex": big[:16].hex(), "pad": len(big) - 16, "code": "too_large"})
+    # a server stream (direction s2c) allows snapshot-sized messages by default, and no more
+    huge = b"\xc6" + (SNAPSHOT_MAX_BYTES).to_bytes(4, "big")
+    out.append({"name": "oversized_server_stream", "hex": huge.hex(), "pad": SNAPSHOT_MAX_BYTES - len(huge) + 1,
+                "code": "too_large", "direction": "s2c"})
+
     # direction: a server-only message arriving from a client
     out.append({"name": "welcome_from_client", "hex": encode_message(dict(VALID[2][1])).hex(),
                 "code": "bad_type", "direction": "c2s"})

@@ -62,6 +62,15 @@ def test_invalid_vector_code(vec):
     assert err.value.message  # a clear explanation, not just a code
 
 
+def test_server_streams_allow_snapshot_sized_messages():
+    import msgpack
+    big = msgpack.packb({"v": 1, "t": "ping", "seq": 1, "t_client": 0.0, "pad": b"\x00" * 100000})
+    assert decode_message(big, direction="s2c").type == "ping"
+    with pytest.raises(ProtocolError) as err:
+        decode_message(big, direction="c2s")
+    assert err.value.code == "too_large"
+
+
 def test_float_fields_are_always_float64():
     b = encode_message({"t": "ping", "seq": 1, "t_client": 2})
     assert bytes.fromhex("cb4000000000000000") in b  # 2 as float64, not fixint 2

@@ -89,6 +89,15 @@ test('JS encoder refuses bad values with ProtocolError codes', () => {
   }
 });
 
+test('server streams allow snapshot-sized messages by default', () => {
+  const head = fromHex(MESSAGES.find((v) => v.name === 'ping').hex.replace(/^84/, '85'));
+  const big = new Uint8Array(head.length + 9 + 100000);
+  big.set(head);
+  big.set(fromHex('a3706164c6000186a0'), head.length); // "pad": bin32 of 100000 zero bytes
+  assert.equal(decodeMessage(big, { direction: 's2c' }).t, 'ping');
+  assert.throws(() => decodeMessage(big, { direction: 'c2s' }), (e) => e.code === 'too_large');
+});
+
 test('unknown fields are ignored on decode', () => {
   const value = MESSAGES.find((v) => v.name === 'ping');
   // {v:1, t:"ping", seq:9, t_client:100.25, zz:[1]} written by hand: fixmap(5)
@@ -175,3 +184,25 @@ for (const c of SNAPSHOTS.invalid) {
     if (before) assert.deepEqual(dec.quantized(), before);
   });
 }
+
+test('fuzz: corrupt snapshot frames only raise ProtocolError and leave the table as it was', () => {
+  const raw = SNAPSHOTS.streams.find((s) => s.codec === 'raw');
+  const zst = SNAPSHOTS.streams.find((s) => s.codec === 'zstd');
+  let seed = 777;
+  const rnd = (n) => { seed = (seed * 1103515245 + 12345) >>> 0; return seed % n; };
+  for (const stream of [raw, zst]) {
+    for (let k = 1; k < stream.frames.length; k++) {
+      for (let i = 0; i < 150; i++) {
+        const dec = new SnapshotDecoder();
+        for (let j = 0; j < k; j++) dec.apply(fromHex(stream.frames[j].hex));
+        const before = structuredClone(dec.quantized());
+        const b = fromHex(stream.frames[k].hex);
+        for (let m = 0, c = 1 + rnd(3); m < c; m++) b[rnd(b.length)] = rnd(256);
+        try { dec.apply(b); } catch (err) {
+          assert.ok(err instanceof ProtocolError, `${err}`);
+          assert.deepEqual(dec.quantized(), before);
+        }
+      }
+    }
+  }
+});

@@ -281,13 +281,18 @@ def unpack(data: bytes, max_bytes: int) -> Any:
     return obj
 
 
-def decode_message(data: bytes, *, max_bytes: int = CLIENT_MAX_BYTES, direction: str | None = None) -> Message:
+def decode_message(data: bytes, *, max_bytes: int | None = None, direction: str | None = None) -> Message:
     """Parse and validate one message.
 
-    max_bytes: size limit (CLIENT_MAX_BYTES by default; SNAPSHOT_MAX_BYTES for snapshot streams).
+    max_bytes: size limit; by default SNAPSHOT_MAX_BYTES for direction='s2c' (a server stream
+    carries snapshots) and CLIENT_MAX_BYTES otherwise.
     direction: 'c2s' or 's2c' to refuse message types that may not travel that way (bad_type).
     Raises ProtocolError for anything that is not a valid message; never anything else.
     """
+    if direction is not None and direction not in _DIRECTIONS:
+        raise ValueError(f"direction must be 'c2s', 's2c' or None, not {direction!r}")
+    if max_bytes is None:
+        max_bytes = SNAPSHOT_MAX_BYTES if direction == "s2c" else CLIENT_MAX_BYTES
     obj = unpack(data, max_bytes)
     if not isinstance(obj, dict):
         raise ProtocolError("malformed", f"a message is a msgpack map, not {type(obj).__name__}")

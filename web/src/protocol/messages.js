@@ -178,11 +178,14 @@ export function encodeMessage(data) {
 
 /**
  * Parses and validates one message; returns {v, t, ...fields} (fields in schema order).
- * options.maxBytes: size limit (client limit by default; LIMITS.snapshot_max_bytes for snapshots);
  * options.direction: 'c2s' | 's2c' refuses types that may not travel that way.
+ * options.maxBytes: size limit; by default LIMITS.snapshot_max_bytes for direction 's2c' (a server
+ * stream carries snapshots), LIMITS.client_max_bytes otherwise.
  * Throws ProtocolError for anything that is not a valid message, never anything else.
  */
-export function decodeMessage(bytes, { maxBytes = LIMITS.client_max_bytes, direction = null } = {}) {
+export function decodeMessage(bytes, { maxBytes = null, direction = null } = {}) {
+  if (direction !== null && !(direction in DIRECTIONS)) throw new TypeError(`direction must be 'c2s', 's2c' or null, not ${direction}`);
+  if (maxBytes === null || maxBytes === undefined) maxBytes = direction === 's2c' ? LIMITS.snapshot_max_bytes : LIMITS.client_max_bytes;
   if (bytes instanceof ArrayBuffer) bytes = new Uint8Array(bytes);
   if (!(bytes instanceof Uint8Array)) throw new ProtocolError('malformed', `expected bytes, got ${typeName(bytes)}`);
   if (bytes.length > maxBytes) throw new ProtocolError('too_large', `message of ${bytes.length} bytes exceeds the limit of ${maxBytes}`);
