@@ -29,7 +29,7 @@ from weldsph.config import Settings  # noqa: E402
 INSTRUCTOR = "instructor-token-for-tests"
 # a small fluid scene: a few hundred to a few thousand particles
 TINY = {"kind": "fluid", "name": "tiny dam break", "builder": "dam_break",
-        "args": {"spacing": 0.05}}
+        "args": {"spacing": 0.05, "tank": [0.5, 0.2, 0.3], "column": [0.2, None, 0.2]}}
 
 
 def free_port() -> int:

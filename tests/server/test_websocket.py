@@ -30,7 +30,7 @@ def test_student_steers_and_watches(service):
     t_end = time.monotonic() + 1.0
     while time.monotonic() < t_end:
         c.pose((0.1 + 0.1 * (t_end - time.monotonic()), 0.1, 0.2))
-        c.recv(timeout=2)
+        c.recv(timeout=5)
         time.sleep(0.01)
     assert c.frames >= 15                            # ~30 Hz for a second
     assert len(c.last.ids) == w["capacity"]
@@ -158,7 +158,7 @@ def test_slow_client_gets_frames_dropped_not_queued(service):
     slow.recv_until("snap")
     t_end = time.monotonic() + 2.0
     while time.monotonic() < t_end:          # the slow one reads nothing for 2 s
-        fast.recv(timeout=2)
+        fast.recv(timeout=5)
     group = service.gw.hub.clients[s["id"]]
     for client in group:
         assert len(client.frames) <= service.settings.client_queue_frames

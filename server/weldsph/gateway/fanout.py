@@ -38,15 +38,12 @@ class Client:
             return False                # older than what the client has (a late key reply)
         if not key and (self.needs_key or base != self.last_frame):
             self.dropped += 1           # a delta that does not build on the client's state
-            self.needs_key = True
-            self.frames.clear()
+            self._break_chain()
             return True
         if len(self.frames) >= self.limit:
             self.dropped += len(self.frames)
-            self.frames.clear()
-            if not key:                # the chain is broken: wait for a key frame
-                self.needs_key = True
-                self.wake.set()
+            self._break_chain()
+            if not key:                # wait for a key frame
                 return True
         if key:
             self.needs_key = False
@@ -54,6 +51,12 @@ class Client:
         self.last_frame = frame_no
         self.wake.set()
         return False
+
+    def _break_chain(self) -> None:
+        """Drop what is queued; only a key frame (of any number) is accepted next."""
+        self.frames.clear()
+        self.needs_key = True
+        self.last_frame = -1
 
     def send_ctrl(self, data: bytes) -> None:
         self.ctrl.append(data)

@@ -142,7 +142,7 @@ class Worker:
                               snapshot_hz=s.snapshot_hz, metrics_hz=s.metrics_hz,
                               key_frame_interval_s=s.key_frame_interval_s,
                               torch_delay_s=s.torch_delay_s, on_end=self._on_session_end,
-                              worker_id=self.id)
+                              worker_id=self.id, threads=s.solver_threads)
         except (ScenarioError, SolverError, ValueError) as exc:
             raise BusError("bad_scenario", str(exc)) from None
         ports = SessionPorts(self.z, session, self)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import collections
 import logging
+import math
 import queue
 import threading
 import time
@@ -24,6 +25,7 @@ log = logging.getLogger("weldsph.worker.session")
 
 SLICES_PER_TICK = 4         # torch interpolation points per tick
 MAX_LAG_S = 0.25            # simulation lag beyond this is dropped (reported through the RTF)
+MAX_STEPS_PER_SLICE = 10000
 
 
 class Command:
@@ -37,7 +39,7 @@ class Session(threading.Thread):
     def __init__(self, session_id: str, spec: dict, params: dict | None, *, backend: str,
                  publish, snapshot_hz: float = 30.0, metrics_hz: float = 2.0,
                  key_frame_interval_s: float = 2.0, torch_delay_s: float = 0.02,
-                 on_end=None, worker_id: str = ""):
+                 on_end=None, worker_id: str = "", threads: int | None = 1):
         super().__init__(name=f"session-{session_id}", daemon=True)
         self.id = session_id
         self.worker_id = worker_id
@@ -56,7 +58,7 @@ class Session(threading.Thread):
         self.end_reason: str | None = None
         self.end_message: str = ""
         # build here, in the caller's thread: a scene that cannot be built fails the open request
-        self.adapter = SolverAdapter(spec, backend=backend, params=params)
+        self.adapter = SolverAdapter(spec, backend=backend, params=params, threads=threads)
         self._new_encoder()
         self.frame_no = 0
         self.steps = 0
@@ -64,6 +66,7 @@ class Session(threading.Thread):
         self._stats = collections.deque(maxlen=64)   # (wall, sim_time, steps, compute_s)
         self._frames_sent = collections.deque(maxlen=64)
         self.bytes_sent = 0
+        self._step_cost = 0.0          # measured wall seconds per solver step (EMA)
         self._lock = threading.Lock()   # guards adapter use from key-frame queries
         self.last_metrics: dict = {}
 
@@ -252,7 +255,12 @@ class Session(threading.Thread):
                 next_tick = time.monotonic()      # overran: start the next tick now
 
     def _advance(self, duration: float, deadline: float) -> None:
-        """Advance by `duration` in slices, applying the interpolated torch pose before each."""
+        """Advance by up to `duration` in slices, the interpolated torch pose applied before each.
+
+        The compute of one tick is bounded: each slice takes as many solver steps as the
+        remaining budget allows at the measured cost per step (at least one), so a slow scene
+        lowers the real-time factor instead of stalling the frames and the controls.
+        """
         t0 = time.perf_counter()
         start_sim = self.adapter.time
         wall0 = time.time()
@@ -264,8 +272,17 @@ class Session(threading.Thread):
                 self.adapter.apply_torch(pose)
             remaining = start_sim + duration * (i + 1) / SLICES_PER_TICK - self.adapter.time
             if remaining > 0:
+                dt = self.adapter.dt
+                wanted = math.ceil(remaining / dt) if dt > 0 else 1
+                budget = (deadline - time.perf_counter()) / (SLICES_PER_TICK - i)
+                affordable = max(1, int(budget / self._step_cost)) if self._step_cost > 0 else 1
+                n = max(1, min(wanted, affordable, MAX_STEPS_PER_SLICE))
+                s0 = time.perf_counter()
                 with self._lock:
-                    steps += self.adapter.advance(remaining)
+                    self.adapter.step(n)
+                cost = (time.perf_counter() - s0) / n
+                self._step_cost = cost if self._step_cost <= 0 else 0.7 * self._step_cost + 0.3 * cost
+                steps += n
             if time.perf_counter() > deadline:
                 break
         self.steps += steps

@@ -15,7 +15,7 @@ import numpy as np
 
 
 AMBIENT_K = 293.15        # temperature reported for scenes without heat
-PHASE_LIQUID = 2          # protocol phase code (proto/schema.json snapshot.phase)
+PHASE_SOLID, PHASE_LIQUID = 0, 2   # protocol phase codes (proto/schema.json snapshot.phase)
 
 
 class ScenarioError(ValueError):
@@ -112,9 +112,11 @@ class Frame:
 class SolverAdapter:
     """Owns one session's Simulation and everything the session applies to it."""
 
-    def __init__(self, spec: dict, backend: str = "auto", params: dict | None = None):
+    def __init__(self, spec: dict, backend: str = "auto", params: dict | None = None,
+                 threads: int | None = 1):
         self.spec = spec
         self.backend = backend
+        self.threads = threads
         self.params = validate_process(params or {})
         self.torch = None
         self.build()
@@ -123,7 +125,10 @@ class SolverAdapter:
     def build(self) -> None:
         solver = solver_module()
         self.scene = build_scene(self.spec)
-        self.sim = solver.Simulation(self.scene, backend=self.backend)
+        try:
+            self.sim = solver.Simulation(self.scene, backend=self.backend, threads=self.threads)
+        except TypeError:       # a solver without a thread count
+            self.sim = solver.Simulation(self.scene, backend=self.backend)
         self.box_lo, self.box_hi = scene_box(self.scene, self.sim)
         self._forward_process()
         if self.torch is not None:
@@ -171,7 +176,13 @@ class SolverAdapter:
         return int(self.sim.count)
 
     # outputs -------------------------------------------------------------------------------
+    def _fields(self) -> set[str]:
+        names = getattr(self.sim, "field_names", None)
+        return set(names()) if names is not None else set()
+
     def _field(self, name):
+        if name not in self._fields():
+            return None
         try:
             return self.sim.get(name)
         except Exception:
@@ -191,8 +202,10 @@ class SolverAdapter:
         # A scene without heat (the fluid core) is isothermal liquid of one material.
         if temperature is None:
             temperature = np.full(n, AMBIENT_K, dtype=np.float32)
-        if phase is None:
-            phase = np.full(n, PHASE_LIQUID, dtype=np.uint8)
+        if phase is None:          # fluid liquid, boundary (walls, table) solid
+            kind = self._field("kind")
+            phase = (np.where(np.asarray(kind) == 0, PHASE_LIQUID, PHASE_SOLID).astype(np.uint8)
+                     if kind is not None else np.full(n, PHASE_LIQUID, dtype=np.uint8))
         if material is None:
             material = 0
         return Frame(ids=ids, positions=positions, temperature=temperature, phase=phase,
@@ -200,9 +213,9 @@ class SolverAdapter:
 
     def pool_size(self, frame: Frame | None = None) -> int | None:
         """Molten particles (phase: liquid or mushy) where the solver has a phase field."""
-        phase = self._field("phase")
-        if phase is None:
+        if "phase" not in self._fields():
             return None
+        phase = self._field("phase")
         return int(np.count_nonzero(np.asarray(phase) > 0))
 
     def timings(self) -> dict:

@@ -153,8 +153,7 @@ async def _handle(gw: Gateway, client: Client, sid: str, role: str, data) -> Non
     elif t == "control":
         op = msg["op"]
         if op == "request_key":
-            client.needs_key = True
-            client.frames.clear()
+            client._break_chain()
             gw.hub.request_key(sid)
             return
         if role != "student":
