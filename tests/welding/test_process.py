@@ -108,3 +108,18 @@ def test_normalisation_when_the_arc_misses():
     pos = np.array([[1.0, 1.0, -1.0]])
     w = goldak_particle_power(pos, 1e-9, g, 1000.0, origin=(0, 0, 0), axis=(0, 0, -1))
     assert np.all(w == 0)
+
+
+def test_arc_attachment_on_a_plate():
+    from weldsph.welding.goldak import arc_attachment
+    from weldsph.welding.workpieces import plate
+    h = 0.5e-3
+    p = plate(0.01, 0.01, 0.002, h).positions
+    o = arc_attachment((0.005, 0.0, 0.006), (0, 0, -1), p, h)
+    np.testing.assert_allclose(o, (0.005, 0.0, 0.002), atol=1e-7)  # the plate's top surface
+    assert arc_attachment((0.05, 0.0, 0.006), (0, 0, -1), p, h) is None  # off the plate
+    # Goldak power on the plate's particles around that origin is exactly eta U I
+    w = goldak_particle_power(p, h ** 3, default_goldak("GMAW"), 3840.0, o, (0, 0, -1), (1, 0, 0))
+    assert float(w.sum()) == pytest.approx(3840.0, rel=1e-12)
+    # and most of it lands near the top
+    assert float(w[p[:, 2] > 0.001].sum()) > 0.6 * 3840.0

@@ -142,3 +142,21 @@ def goldak_particle_power(positions, volumes, params: GoldakParams, power: float
 def support_radius(params: GoldakParams, cutoff: float = 1e-6) -> float:
     """Distance beyond which q < cutoff * q_max along every semi-axis (for neighbour culling)."""
     return max(params.a, params.b, params.c_f, params.c_r) * math.sqrt(-math.log(cutoff) / 3.0)
+
+
+def arc_attachment(tip, axis, positions, spacing: float, reach: float = 0.03, radius: float | None = None):
+    """Where the arc meets the work: the first particle along the ray tip + s * axis (0 < s <
+    reach) within `radius` (default one spacing) of the ray, moved back half a spacing towards
+    the torch (the particle's surface). This is the Goldak origin o. Returns None when the ray
+    hits nothing within reach (arc off the work: no heat is deposited)."""
+    ax = np.asarray(axis, dtype=np.float64)
+    ax = ax / np.linalg.norm(ax)
+    rel = np.asarray(positions, dtype=np.float64) - np.asarray(tip, dtype=np.float64)
+    along = rel @ ax
+    perp2 = np.einsum("ij,ij->i", rel, rel) - along * along
+    r = spacing if radius is None else radius
+    hit = (along > 0) & (along < reach) & (perp2 <= r * r)
+    if not np.any(hit):
+        return None
+    s = float(along[hit].min()) - 0.5 * spacing
+    return np.asarray(tip, dtype=np.float64) + max(s, 0.0) * ax
