@@ -40,7 +40,7 @@ test('CTWD along the axis: 15 mm upright, longer when tilted', () => {
 });
 
 test('travel speed from noisy samples: 5 mm/s within 3 %, direction +x', () => {
-  const est = new TravelEstimator({ window: 1.0 });
+  const est = new TravelEstimator({ window: 1.0, normal: N });
   let seed = 1;
   const rnd = () => ((seed = (seed * 16807) % 2147483647) / 2147483647 - 0.5);
   for (let i = 0; i <= 60; i++) {
@@ -50,13 +50,13 @@ test('travel speed from noisy samples: 5 mm/s within 3 %, direction +x', () => {
   near(est.speed(), 0.005, 0.00015);
   const d = est.direction([0, 0, 1]);
   assert.ok(d[0] > 0.95, JSON.stringify(d));
-  const still = new TravelEstimator();
+  const still = new TravelEstimator({ normal: N });
   assert.equal(still.speed(), 0);
   assert.deepEqual(still.direction([0, 0, 1]), [0, 0, 1]);
 });
 
 test('vertical motion is not travel; old samples leave the window', () => {
-  const est = new TravelEstimator({ window: 0.5 });
+  const est = new TravelEstimator({ window: 0.5, normal: N });
   for (let i = 0; i < 30; i++) est.add(i / 60, [0, 0.01 + i * 0.001, 0]);
   near(est.speed(), 0, 1e-9);
   est.add(5, [0, 0, 0]);
@@ -73,4 +73,10 @@ test('poseFromTechnique is the inverse of the figures', () => {
     near(f.travelAngleDeg, travel, 1e-9, 'travel');
     near(f.ctwdMm, d * 1000, 1e-9, 'ctwd');
   }
+});
+
+test('default travel plane is the scene horizontal (z up): vertical z motion is no travel', () => {
+  const est = new TravelEstimator();
+  for (let i = 0; i < 30; i++) est.add(i / 60, [0.001 * i, 0, 0.002 * i]);
+  near(est.speed(), 0.06, 1e-9);
 });

@@ -3,6 +3,7 @@
 // the angles, the left button (held) or Space (toggle) strikes the arc. The camera orbits with
 // the right button and zooms with Shift+wheel.
 import { poseFromTechnique } from './technique.js';
+import { UP } from '../scene_axes.js';
 
 export const KEY_HELP = 'move: torch · wheel: CTWD · A/D: work angle · W/S: travel angle · left button / Space: arc · right drag: orbit · Shift+wheel: zoom';
 
@@ -77,7 +78,7 @@ export class MouseKeyboardTorch {
   pose() {
     if (!this.lastHit) return null;
     const p = poseFromTechnique({
-      surfacePoint: this.lastHit, normal: [0, 1, 0], weldAxis: this.weldAxis,
+      surfacePoint: this.lastHit, normal: UP, weldAxis: this.weldAxis,
       ctwdM: this.ctwdM, workAngle: this.workAngle, travelAngle: this.travelAngle,
     });
     return { ...p, arc: this.arc, source: 'mouse' };

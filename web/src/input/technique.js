@@ -11,6 +11,7 @@
 // CTWD (contact-tip-to-work distance): distance from the contact tip along the axis to the
 //   surface; stick-out of the wire.
 import { cross, dot, length, normalize, scale, sub } from './vec3.js';
+import { UP } from '../scene_axes.js';
 
 const DEG = 180 / Math.PI;
 
@@ -55,7 +56,7 @@ export function ctwd(tip, axis, surfacePoint, normal) {
  * which finite differences amplify.
  */
 export class TravelEstimator {
-  constructor({ window = 0.5, normal = [0, 1, 0], maxSamples = 240 } = {}) {
+  constructor({ window = 0.5, normal = UP, maxSamples = 240 } = {}) {
     this.window = window;
     this.normal = normalize(normal);
     this.maxSamples = maxSamples;

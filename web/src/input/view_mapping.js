@@ -19,7 +19,7 @@ export const MOUNTS = {
 };
 
 export const DEFAULT_CALIBRATION = Object.freeze({
-  originMm: [0, 200, 0], // hand position that maps to the anchor: 20 cm above the device
+  originMm: [0, 200, 0], // hand position (Leap mm) that maps to the anchor: 20 cm above the device
   anchorView: [0, -0.02, -0.3], // view-space point the origin maps to, metres
   metresPerMm: 0.0005, // 200 mm of hand travel -> 100 mm of torch travel
   mount: 'desktop',

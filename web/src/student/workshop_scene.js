@@ -52,17 +52,17 @@ export function createWorkshop(box) {
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0x202428);
   const lo = box.lo, hi = box.hi;
-  const cx = (lo[0] + hi[0]) / 2, cz = (lo[2] + hi[2]) / 2;
-  const span = Math.max(hi[0] - lo[0], hi[2] - lo[2], 0.05);
+  const cx = (lo[0] + hi[0]) / 2, cy = (lo[1] + hi[1]) / 2;
+  const span = Math.max(hi[0] - lo[0], hi[1] - lo[1], 0.05);
   const table = new THREE.Mesh(
-    new THREE.BoxGeometry(span * 4, 0.02, span * 3),
-    new THREE.MeshStandardMaterial({ color: 0x3a3d40, metalness: 0.6, roughness: 0.7 }),
+    new THREE.BoxGeometry(span * 4, span * 3, 0.02), // z is up: the slab's thickness is along z
+    new THREE.MeshStandardMaterial({ color: 0x3c4044, metalness: 0.2, roughness: 0.8 }),
   );
   table.name = 'table';
-  table.position.set(cx, lo[1] - 0.01, cz);
+  table.position.set(cx, cy, lo[2] - 0.01); // top face at the scene box floor
   scene.add(table);
   const key = new THREE.DirectionalLight(0xffffff, 2.0);
-  key.position.set(cx + span, lo[1] + 2 * span, cz + span);
+  key.position.set(cx + span, cy - span, lo[2] + 2 * span);
   scene.add(key);
   scene.add(new THREE.HemisphereLight(0xbfd4ff, 0x202020, 0.4));
   const arcLight = new THREE.PointLight(0xbfd8ff, 0, span * 3, 2);

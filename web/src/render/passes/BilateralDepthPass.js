@@ -6,7 +6,7 @@ import { fullscreenVertex } from '../shaders/fullscreen.glsl.js';
 import { bilateralDepthFragment } from '../shaders/bilateral_depth.glsl.js';
 
 export class BilateralDepthPass {
-  constructor({ iterations = 2, filterScale = 3.0, depthFalloff = 2.0 } = {}) {
+  constructor({ iterations = 2, filterScale = 3.0, depthFalloff = 6.0 } = {}) {
     this.iterations = iterations;
     this.material = new THREE.ShaderMaterial({
       glslVersion: THREE.GLSL3, vertexShader: fullscreenVertex, fragmentShader: bilateralDepthFragment,

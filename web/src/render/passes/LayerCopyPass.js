@@ -14,7 +14,7 @@ export class LayerCopyPass {
     });
     this.plainCopy = new THREE.ShaderMaterial({
       glslVersion: THREE.GLSL3, vertexShader: fullscreenVertex,
-      fragmentShader: 'precision highp float; in vec2 vUv; uniform sampler2D tLayer; void main(){ gl_FragColor = texture(tLayer, vUv); }',
+      fragmentShader: 'precision highp float; layout(location = 0) out highp vec4 fragColor; in vec2 vUv; uniform sampler2D tLayer; void main(){ fragColor = texture(tLayer, vUv); }',
       uniforms: { tLayer: { value: null } }, depthTest: false, depthWrite: false,
     });
     this.quad = new FullScreenQuad(this.depthCopy);

@@ -4,6 +4,7 @@
 // background. Uncovered texels (a = 0) neither contribute nor receive.
 export const bilateralDepthFragment = /* glsl */ `
 precision highp float;
+layout(location = 0) out highp vec4 fragColor;
 in vec2 vUv;
 uniform sampler2D tDepth;
 uniform vec2 uDirection;     // (1/width, 0) or (0, 1/height)
@@ -14,7 +15,7 @@ uniform float uDepthFalloff; // range sigma in particle radii
 const int MAX_TAPS = 16;
 void main() {
   vec4 c = texture(tDepth, vUv);
-  if (c.a <= 0.0) { gl_FragColor = vec4(0.0); return; }
+  if (c.a <= 0.0) { fragColor = vec4(0.0); return; }
   float pixelRadius = clamp(uFilterScale * uRadius * uProjScale / c.r, 1.0, float(MAX_TAPS));
   float sigma = pixelRadius / 2.0;
   float sigmaZ = uDepthFalloff * uRadius;
@@ -33,5 +34,5 @@ void main() {
       wsum += w;
     }
   }
-  gl_FragColor = vec4(sum / wsum, 1.0);
+  fragColor = vec4(sum / wsum, 1.0);
 }`;

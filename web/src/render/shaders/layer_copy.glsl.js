@@ -2,6 +2,7 @@
 // buffer from the stored eye distance, so dynamic particles are depth-tested against it.
 export const layerCopyFragment = /* glsl */ `
 precision highp float;
+layout(location = 0) out highp vec4 fragColor;
 in vec2 vUv;
 uniform sampler2D tLayer;
 uniform mat4 uProjection;
@@ -12,5 +13,5 @@ void main() {
   float clipZ = uProjection[2][2] * z + uProjection[3][2];
   float clipW = -z;
   gl_FragDepth = 0.5 * clipZ / clipW + 0.5;
-  gl_FragColor = s;
+  fragColor = s;
 }`;

@@ -5,6 +5,7 @@
 // Writes display-ready sRGB (ACES-fitted tone map) for the whole screen.
 export const metalShadingFragment = /* glsl */ `
 precision highp float;
+layout(location = 0) out highp vec4 fragColor;
 in vec2 vUv;
 uniform sampler2D tScene;
 uniform sampler2D tSceneDepth;
@@ -15,6 +16,7 @@ uniform sampler2D tBlackbody;  // rgb = chroma * glow, 1-D
 uniform sampler2D tColormap;   // sRGB colour map, 1-D
 uniform samplerCube tEnv;
 uniform float uEnvMaxLod;
+uniform float uEnvIntensity;
 uniform vec2 uBlackbodyRange;  // K
 uniform vec2 uColormapRange;   // K
 uniform float uGlowGain;
@@ -62,11 +64,11 @@ void main() {
       float NdotV = clamp(dot(N, V), 1e-3, 1.0);
       float T = surf.g;
       float liquid = clamp(surf.b * 0.5, 0.0, 1.0);
-      float rough = mix(0.38, 0.08, liquid);
+      float rough = mix(0.5, 0.08, liquid);
       vec3 F0 = vec3(0.56, 0.57, 0.58);  // iron
       vec3 F = F0 + (1.0 - F0) * pow(1.0 - NdotV, 5.0);
       vec3 R = uViewToWorld * reflect(-V, N);
-      vec3 env = textureLod(tEnv, R, rough * uEnvMaxLod).rgb;
+      vec3 env = uEnvIntensity * textureLod(tEnv, R, rough * uEnvMaxLod).rgb;
       vec3 L = normalize(uLightDirView);
       vec3 H = normalize(L + V);
       float NdotL = max(dot(N, L), 0.0);
@@ -89,5 +91,5 @@ void main() {
       color = mix(scene, lit, alpha);
     }
   }
-  gl_FragColor = vec4(linearToSRGB(acesFitted(color * uExposure)), 1.0);
+  fragColor = vec4(linearToSRGB(acesFitted(color * uExposure)), 1.0);
 }`;

@@ -3,6 +3,7 @@
 // so normals at silhouettes do not bend towards the background.
 export const normalReconstructionFragment = /* glsl */ `
 precision highp float;
+layout(location = 0) out highp vec4 fragColor;
 in vec2 vUv;
 uniform sampler2D tDepth;
 uniform vec2 uTexel;
@@ -17,7 +18,7 @@ vec3 at(vec2 uv, vec3 fallback) {
 }
 void main() {
   vec4 c = texture(tDepth, vUv);
-  if (c.a <= 0.0) { gl_FragColor = vec4(0.0); return; }
+  if (c.a <= 0.0) { fragColor = vec4(0.0); return; }
   vec3 p = viewPos(vUv, c.r);
   vec3 big = p + vec3(0.0, 0.0, 1e3);
   vec3 dxf = at(vUv + vec2(uTexel.x, 0.0), big) - p;
@@ -28,5 +29,5 @@ void main() {
   vec3 dy = abs(dyf.z) < abs(dyb.z) ? dyf : dyb;
   vec3 n = normalize(cross(dx, dy));
   if (n.z < 0.0) n = -n;
-  gl_FragColor = vec4(n, c.r);
+  fragColor = vec4(n, c.r);
 }`;

@@ -21,6 +21,7 @@ void main() {
 
 export const sphereDepthFragment = /* glsl */ `
 precision highp float;
+layout(location = 0) out highp vec4 fragColor;
 in vec3 vViewPos;
 in float vTemperature;
 in float vPhase;
@@ -34,16 +35,17 @@ void main() {
   vec3 p = vViewPos + vec3(c * uRadius, sqrt(1.0 - r2) * uRadius);
   vec4 clip = uProjection * vec4(p, 1.0);
   gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
-  gl_FragColor = vec4(-p.z, vTemperature, vPhase, 1.0);
+  fragColor = vec4(-p.z, vTemperature, vPhase, 1.0);
 }`;
 
 // Thickness: additive Gaussian-weighted chord length of every sphere along the view ray.
 export const sphereThicknessFragment = /* glsl */ `
 precision highp float;
+layout(location = 0) out highp vec4 fragColor;
 uniform float uRadius;
 void main() {
   vec2 c = gl_PointCoord * 2.0 - 1.0;
   float r2 = dot(c, c);
   if (r2 > 1.0) discard;
-  gl_FragColor = vec4(2.0 * uRadius * sqrt(1.0 - r2), 0.0, 0.0, 1.0);
+  fragColor = vec4(2.0 * uRadius * sqrt(1.0 - r2), 0.0, 0.0, 1.0);
 }`;

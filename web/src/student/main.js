@@ -1,0 +1,121 @@
+// Student page: the session view plus torch input (mouse/keyboard or Leap), the pose stream
+// at 60 Hz, the HUD and the connection to the gateway.
+import { pageConfig } from '../config.js';
+import { SessionView } from './session_view.js';
+import { Hud } from './hud.js';
+import { MouseKeyboardTorch, KEY_HELP } from '../input/mouse_keyboard.js';
+import { PoseStream } from '../input/pose_stream.js';
+import { TravelEstimator, techniqueFigures } from '../input/technique.js';
+import { UP } from '../scene_axes.js';
+import { installTestHook } from '../testing/hook.js';
+
+const now = () => performance.now() / 1000;
+
+async function main() {
+  const cfg = pageConfig();
+  const canvas = document.getElementById('view');
+  const hudRoot = document.getElementById('hud');
+  let view;
+  try {
+    view = new SessionView(canvas, { pixelRatio: cfg.pixelRatio });
+  } catch (err) {
+    hudRoot.textContent = `Cannot start the 3-D view: ${err.message}`;
+    throw err;
+  }
+  const app = { cfg, view, socket: null, metrics: {}, latency: null, pose: null, posesSent: 0, errors: [] };
+  const hud = new Hud(hudRoot, {
+    onParams: (params) => app.socket?.control('set_params', params),
+    onToggle: (key, on) => {
+      if (key === 'temperature') { view.options.mode = on ? 'temperature' : 'metal'; hud.showLegend(on, view.options.colormapRange); }
+      if (key === 'raw') view.options.raw = on;
+    },
+  });
+  app.hud = hud;
+  const weldAxis = () => [1, 0, 0]; // built-in joints run along scene x
+  const estimator = new TravelEstimator({ normal: UP });
+  const poses = new PoseStream({
+    rateHz: 60, now,
+    send: (p) => {
+      const f = app.figures;
+      if (app.socket?.sendPose({ ...p, source: app.pose?.source ?? 'mouse', workAngleDeg: f?.workAngleDeg, travelAngleDeg: f?.travelAngleDeg })) app.posesSent++;
+    },
+  });
+  const onPose = (pose) => {
+    app.pose = pose;
+    view.setTorch(pose);
+    estimator.add(now(), pose.tip);
+    poses.update(pose);
+  };
+
+  // torch input
+  if (cfg.input === 'leap') {
+    const { LeapTorch } = await import('../input/leap.js');
+    app.leap = new LeapTorch({
+      host: cfg.leapHost, port: cfg.leapPort, mount: cfg.mount,
+      cameraMatrix: () => { view.camera.updateMatrixWorld(); return view.camera.matrixWorld.elements; },
+      referencePoints: () => view.calibrationMarks(),
+      onPose, onStatus: (s) => hud.setStatus(s),
+    });
+    hud.setHelp('Leap: index finger = torch · pinch or Space: arc · C: calibrate · right drag: orbit');
+  } else {
+    app.mouse = new MouseKeyboardTorch({
+      element: canvas, pickRay: (x, y) => view.pickRay(x, y), surface: () => view.surfaceField(),
+      weldAxis: weldAxis(), onPose,
+    });
+    hud.setHelp(KEY_HELP);
+  }
+  window.addEventListener('keydown', (e) => {
+    if (e.target?.tagName === 'INPUT') return;
+    if (e.key === 't' || e.key === 'T') document.getElementById('toggle-temperature').click();
+    if (e.key === 'r' || e.key === 'R') document.getElementById('toggle-raw').click();
+  });
+
+  // network
+  if (cfg.session) {
+    const { SessionSocket, sessionUrl } = await import('../net/session_socket.js');
+    app.socket = new SessionSocket({
+      url: sessionUrl(location, cfg.session, cfg.token), session: cfg.session, token: cfg.token, role: 'student',
+      handlers: {
+        onWelcome: (m) => { view.setBox(m.box_lo, m.box_hi, m.spacing); view.interpolator.reset(); },
+        onSnapshot: (snap) => view.pushSnapshot(snap),
+        onState: (m) => { app.state = m; hud.setParams(m.params); },
+        onMetrics: (m) => { app.metrics = m; },
+        onLatency: (s) => { app.latency = s; },
+        onError: (m) => { app.errors.push(m); hud.setStatus(`server: ${m.code}: ${m.message}`); },
+        onStatus: (st) => hud.setConnection(st.label(), st.state === 'open'),
+      },
+    });
+  } else {
+    hud.setConnection('no session (open with ?session=ID&token=TOKEN)', false);
+  }
+  setInterval(() => poses.tick(), 4); // steady 60 Hz even when frames are slow
+
+  installTestHook(app);
+
+  let lastHud = 0;
+  const frame = () => {
+    const t = now();
+    poses.tick();
+    view.render(t);
+    if (t - lastHud > 0.2) {
+      lastHud = t;
+      const tip = view.torch.tip, axis = view.torch.axis;
+      const surf = view.surface.raycast(tip, axis, 0.2) ?? [tip[0], tip[1], view.box.hi[2]];
+      app.figures = { ...techniqueFigures({ tip, axis, surfacePoint: surf, normal: UP, weldAxis: weldAxis(), estimator }), arc: view.torch.arc };
+      hud.setTechnique(app.figures);
+      const latest = view.interpolator.latest;
+      hud.setSim({
+        rtf: app.metrics.rtf, fps: view.fps, latencyMs: app.latency === null ? NaN : app.latency * 1000,
+        particles: app.metrics.particles ?? latest?.count, pool: app.metrics.pool_particles,
+        snapshots: app.socket?.snapshots ?? app.fed ?? 0,
+      });
+    }
+    requestAnimationFrame(frame);
+  };
+  requestAnimationFrame(frame);
+}
+
+main().catch((err) => {
+  console.error(err);
+  window.__weldsphError = String(err?.stack ?? err);
+});

@@ -1,0 +1,190 @@
+// What the student and the instructor both see of a session: the workshop scene, the
+// screen-space metal of the particles (interpolated between snapshots, static particles in a
+// cached layer), the torch, and the camera. Input and HUD are added by the pages.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { FluidRenderer } from '../render/fluid_renderer.js';
+import { ParticleBuffers } from '../render/particle_buffers.js';
+import { SnapshotInterpolator } from '../stream/interpolation.js';
+import { ParticleLayers } from '../stream/particle_layers.js';
+import { SurfaceHeight } from '../input/surface_height.js';
+import { createEnvironment, createWorkshop, placeTorch } from './workshop_scene.js';
+import { UP } from '../scene_axes.js';
+import { DEFAULT_RANGE } from '../render/colormap.js';
+
+export class SessionView {
+  constructor(canvas, { pixelRatio = Math.min(window.devicePixelRatio, 2) } = {}) {
+    this.canvas = canvas;
+    const gl = canvas.getContext('webgl2', { antialias: false, alpha: false, powerPreference: 'high-performance' });
+    if (!gl) throw new Error('WebGL2 is not available in this browser');
+    this.renderer = new THREE.WebGLRenderer({ canvas, context: gl });
+    if (!this.renderer.extensions.has('EXT_color_buffer_float')) {
+      throw new Error('this GPU/browser cannot render to float textures (EXT_color_buffer_float)');
+    }
+    this.renderer.setPixelRatio(pixelRatio);
+    this.renderer.autoClear = true;
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.005, 5);
+    this.camera.up.set(...UP);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.mouseButtons = { LEFT: null, MIDDLE: THREE.MOUSE.PAN, RIGHT: THREE.MOUSE.ROTATE };
+    this.controls.enableZoom = false; // the wheel sets the CTWD; Shift+wheel zooms (below)
+    this.controls.enableDamping = true;
+    canvas.addEventListener('wheel', (e) => {
+      if (!e.shiftKey) return;
+      e.preventDefault();
+      const f = e.deltaY > 0 ? 1.1 : 1 / 1.1;
+      const off = this.camera.position.clone().sub(this.controls.target).multiplyScalar(f);
+      this.camera.position.copy(this.controls.target).add(off);
+    }, { passive: false });
+    const env = createEnvironment(this.renderer);
+    this.env = env;
+    this.fluid = new FluidRenderer(this.renderer, env.cube);
+    this.particles = new ParticleBuffers();
+    this.interpolator = new SnapshotInterpolator();
+    this.layers = new ParticleLayers();
+    this.options = { mode: 'metal', raw: false, colormapRange: { ...DEFAULT_RANGE }, smoothingIterations: 2 };
+    this.torch = { tip: [0, 0, 0.02], axis: [0, 0, -1], arc: false, visible: false };
+    this.setBox([-0.03, -0.015, 0], [0.03, 0.015, 0.01], 0.001);
+    this.frameTimes = [];
+    this.lastSample = null;
+    this.surfaceVersion = -1;
+  }
+
+  /** Scene box and particle spacing (from welcome or a key frame). */
+  setBox(lo, hi, spacing) {
+    this.box = { lo: lo.slice(), hi: hi.slice() };
+    this.setSpacing(spacing > 0 ? spacing : 0.01 * Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]));
+    this.spacingKnown = spacing > 0;
+    this.workshop?.scene.clear();
+    this.workshop = createWorkshop(this.box);
+    this.workshop.scene.environment = this.env.pmremTex;
+    this.workshop.scene.environmentIntensity = 0.6;
+    this.surface = new SurfaceHeight(this.box, Math.max(spacing, 2e-4));
+    const c = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2];
+    const span = Math.max(hi[0] - lo[0], hi[1] - lo[1], 0.02);
+    this.controls.target.set(c[0], c[1], hi[2] > lo[2] ? lo[2] + 0.5 * (hi[2] - lo[2]) : c[2]);
+    this.camera.position.set(c[0] + 0.1 * span, c[1] - 1.4 * span, c[2] + 1.0 * span);
+    this.camera.near = 0.002 * span * 10;
+    this.camera.far = 20 * span + 1;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+  }
+
+  setSpacing(spacing) {
+    this.spacing = spacing;
+    this.radius = 0.6 * spacing; // a little overlap, so the smoothed surface has no holes
+  }
+
+  /** Spacing from a key frame when the server did not state it: (particle volume)^(1/3). */
+  estimateSpacing(f) {
+    let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < f.count; i++) for (let k = 0; k < 3; k++) {
+      const v = f.positions[3 * i + k];
+      if (v < lo[k]) lo[k] = v;
+      if (v > hi[k]) hi[k] = v;
+    }
+    const vol = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+    if (f.count > 8 && vol > 0) this.setSpacing(Math.cbrt(vol / f.count));
+    this.spacingKnown = true;
+  }
+
+  /** A decoded snapshot ({ids, positions, temperature, phase, simTime|t}) received now. */
+  pushSnapshot(snap, now = performance.now() / 1000) {
+    const f = this.interpolator.push({
+      t: snap.sim_time ?? snap.simTime ?? snap.t ?? 0,
+      count: snap.count ?? snap.ids?.length ?? snap.temperature.length,
+      ids: snap.ids, positions: snap.positions, temperature: snap.temperature, phase: snap.phase,
+    }, now);
+    if (!this.spacingKnown) this.estimateSpacing(f);
+    this.layers.update(f, now);
+    this.particles.updateStatic(f, this.layers);
+    this.surfaceDirty = true;
+    return f;
+  }
+
+  /** Height field for the mouse torch and the CTWD, rebuilt at most every 0.25 s. */
+  surfaceField(now = performance.now() / 1000) {
+    const f = this.interpolator.latest;
+    if (!f) return null;
+    if (this.surfaceDirty && (this.surfaceBuilt === undefined || now - this.surfaceBuilt > 0.25)) {
+      this.surface.build(f.positions, f.count); // liquid included: the torch sees the pool's surface
+      this.surfaceDirty = false;
+      this.surfaceBuilt = now;
+    }
+    return this.surface;
+  }
+
+  /** Ray from the camera through normalised device coordinates, in scene coordinates. */
+  pickRay(ndcX, ndcY) {
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(new THREE.Vector2(ndcX, ndcY), this.camera);
+    return { origin: ray.ray.origin.toArray(), dir: ray.ray.direction.toArray() };
+  }
+
+  setTorch({ tip, axis, arc }) {
+    this.torch = { tip: tip.slice(), axis: axis.slice(), arc: !!arc, visible: true };
+  }
+
+  resize() {
+    const w = this.canvas.clientWidth, h = this.canvas.clientHeight;
+    if (this.canvas.width !== Math.floor(w * this.renderer.getPixelRatio()) || this.canvas.height !== Math.floor(h * this.renderer.getPixelRatio())) {
+      this.renderer.setSize(w, h, false);
+      this.camera.aspect = w / Math.max(h, 1);
+      this.camera.updateProjectionMatrix();
+    }
+  }
+
+  render(now = performance.now() / 1000) {
+    this.resize();
+    this.controls.update();
+    const sample = this.interpolator.sample(now);
+    this.lastSample = sample;
+    this.surfaceField(now);
+    if (sample) {
+      const latest = this.interpolator.latest;
+      this.particles.updateDynamic(sample, latest.phase, this.layers.dynamicIndices);
+    }
+    const { torch, arcLight } = this.workshop;
+    torch.visible = this.torch.visible;
+    let arcColor = new THREE.Vector3(0, 0, 0);
+    const tipV = new THREE.Vector3(...this.torch.tip);
+    if (this.torch.visible) {
+      placeTorch(torch, this.torch.tip, this.torch.axis);
+      const hit = this.surface.raycast(this.torch.tip, this.torch.axis, 0.1);
+      const stick = hit ? Math.hypot(hit[0] - this.torch.tip[0], hit[1] - this.torch.tip[1], hit[2] - this.torch.tip[2]) : 0.001;
+      torch.userData.setStickout(Math.min(stick, 0.05));
+      if (this.torch.arc) {
+        const flicker = 0.85 + 0.15 * Math.sin(now * 97) * Math.sin(now * 23);
+        arcLight.intensity = 0.05 * flicker;
+        arcLight.position.copy(hit ? new THREE.Vector3(...hit) : tipV);
+        arcColor = new THREE.Vector3(6, 7, 9).multiplyScalar(flicker);
+      } else arcLight.intensity = 0;
+    }
+    this.fluid.render(this.workshop.scene, this.camera, this.particles, {
+      ...this.options, radius: this.radius,
+      lightDirWorld: this.workshop.keyLight.position.clone().normalize(),
+      arcPosWorld: arcLight.position.clone(), arcColor,
+    });
+    this.frameTimes.push(now);
+    while (this.frameTimes.length > 2 && now - this.frameTimes[0] > 2) this.frameTimes.shift();
+  }
+
+  get fps() {
+    const t = this.frameTimes;
+    if (t.length < 2) return 0;
+    return (t.length - 1) / (t[t.length - 1] - t[0]);
+  }
+
+  /** Reference marks for the Leap calibration: workpiece top centre and its far (+x) end. */
+  calibrationMarks() {
+    const { lo, hi } = this.box;
+    const cy = (lo[1] + hi[1]) / 2;
+    const cx = (lo[0] + hi[0]) / 2;
+    const top = (x) => {
+      const h = this.surface.heightAt(x, cy);
+      return Number.isFinite(h) ? h : hi[2];
+    };
+    const xFar = hi[0] - 0.1 * (hi[0] - lo[0]);
+    return { anchorWorld: [cx, cy, top(cx)], farWorld: [xFar, cy, top(xFar)] };
+  }
+}

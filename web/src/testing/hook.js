@@ -1,0 +1,41 @@
+// window.__weldsph: the browser tests' handle on a page. feed() pushes a decoded snapshot as
+// if it had come from the server (rendering tests against a static file server), the rest
+// reads the page's state. It sends nothing anywhere by itself.
+export function installTestHook(app) {
+  const view = app.view;
+  window.__weldsph = {
+    app,
+    setBox: (lo, hi, spacing) => view.setBox(lo, hi, spacing),
+    feed(frame) {
+      view.pushSnapshot({
+        ...frame,
+        ids: frame.ids ? Uint32Array.from(frame.ids) : undefined,
+        positions: Float32Array.from(frame.positions),
+        temperature: Float32Array.from(frame.temperature),
+        phase: Uint8Array.from(frame.phase),
+      });
+      app.fed = (app.fed ?? 0) + 1;
+    },
+    setTorch: (pose) => { view.setTorch(pose); },
+    aimMouse: (ndcX, ndcY) => app.mouse?.aimAt(ndcX, ndcY),
+    setOption: (k, v) => { view.options[k] = v; },
+    stats: () => ({
+      fps: view.fps,
+      snapshots: app.socket?.snapshots ?? app.fed ?? 0,
+      particles: view.interpolator.latest?.count ?? 0,
+      staticParticles: view.particles.staticCount,
+      dynamicParticles: view.particles.dynamicCount,
+      staticSplats: view.fluid.stats.staticSplats,
+      connection: app.socket?.status.state ?? 'none',
+      reconnects: app.socket?.status.reconnects ?? 0,
+      posesSent: app.posesSent,
+      latency: app.latency,
+      metrics: app.metrics,
+      torch: view.torch,
+      figures: app.figures,
+      leapFrames: app.leap?.frames ?? 0,
+      errors: app.errors,
+    }),
+    dropConnection: () => app.socket?.dropConnection(),
+  };
+}
