@@ -227,12 +227,15 @@ class Worker:
 
 
 def run_worker(settings: Settings) -> None:
+    """Run until SIGINT/SIGTERM; sessions then end with reason worker_shutdown."""
+    import signal
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     worker = Worker(settings).start()
     print(f"weldsph worker {worker.id}: capacity {worker.capacity}, zenoh listen "
           f"{settings.worker_listen} connect {settings.worker_connect}", flush=True)
     try:
-        worker.serve_forever()
-    except KeyboardInterrupt:
-        pass
+        worker.serve_forever(stop)
     finally:
         worker.close()

@@ -48,6 +48,9 @@ def validate_process(changes: dict, current: dict | None = None) -> dict:
     if unknown:
         raise ValueError(f"unknown process parameter(s) {sorted(unknown)}; known: {sorted(known)}")
     merged = {**base, **changes}
+    for key, value in changes.items():      # 230 means 230.0 A
+        if isinstance(base[key], float) and isinstance(value, int) and not isinstance(value, bool):
+            merged[key] = float(value)
     try:
         return dataclasses.asdict(ProcessParams(**merged))
     except (ProcessError, TypeError) as exc:
