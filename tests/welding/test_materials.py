@@ -38,6 +38,19 @@ def test_surface_tension_slopes_have_the_documented_sign():
         assert get_material(key).surface_tension_slope < 0
     m = get_material("mild_steel")
     assert m.surface_tension_at(m.liquidus + 100) < m.surface_tension_at(m.liquidus)
+    # high-sulphur 304: positive slope (inward flow), everything else inherited from 304
+    hs, base = get_material("stainless_304_high_sulphur"), get_material("stainless_304")
+    assert hs.surface_tension_slope > 0 and hs.id != base.id
+    assert hs.solidus == base.solidus and np.array_equal(hs.conductivity_table, base.conductivity_table)
+
+
+def test_base_inheritance_errors(tmp_path):
+    from weldsph.welding.materials import DEFAULT_LIBRARY
+    text = DEFAULT_LIBRARY.read_text().replace('base = "stainless_304"', 'base = "brass"')
+    p = tmp_path / "m.toml"
+    p.write_text(text)
+    with pytest.raises(MaterialError, match="base 'brass'"):
+        load_materials(p)
 
 
 def test_enthalpy_monotone_and_round_trip(mat):

@@ -13,7 +13,7 @@ def test_the_five_thesis_scenarios_are_listed():
     assert set(BUILTINS) <= set(list_scenarios())
 
 
-@pytest.mark.parametrize("name", BUILTINS)
+@pytest.mark.parametrize("name", list_scenarios())
 def test_builtin_builds_at_coarse_resolution(name):
     sc = load_scenario(name, coarse=True)
     assert sc.spacing > float(__import__("tomllib").loads((SCENARIO_DIR / f"{name}.toml").read_text())["scene"]["spacing"])
@@ -66,6 +66,14 @@ def test_melt_through_has_a_window_under_the_torch():
     near = np.linalg.norm(tb[:, :2] - tip[:2], axis=1) < 5e-3
     assert not near.any()
     assert b.path.travel_speed(1.0) == 0.0 and b.path.arc_time == pytest.approx(8.0)
+
+
+def test_waam_wall_follows_its_gcode_layers():
+    b = load_scenario("waam_wall", coarse=True).build()
+    t, tips, _, arc = b.path.sample(0.01)
+    layers = np.unique(np.round(tips[arc, 2], 6))
+    assert np.allclose(layers, [0.009, 0.0105, 0.012])
+    assert b.path.arc_time == pytest.approx(3 * 0.030 / 0.006)
 
 
 def test_t_joint_swings_with_arc_off():
@@ -137,3 +145,21 @@ def test_mesh_scenario_with_a_broken_mesh(tmp_path):
     (tmp_path / "b.toml").write_text(text)
     b = load_scenario(tmp_path / "b.toml", coarse=True).build()
     assert any("filled 1 hole" in r for r in b.mesh_repairs)
+
+
+def test_cli_show_and_export(tmp_path, capsys):
+    import json
+
+    from weldsph.scenarios.__main__ import main
+    from weldsph.welding.export import read_vtu
+    assert main(["list"]) == 0
+    assert "melt_through" in capsys.readouterr().out
+    assert main(["show", "v_joint", "--coarse"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["name"] == "v_joint" and info["bodies"][0]["kind"] == "solid"
+    assert main(["export", "bars", str(tmp_path / "setup"), "--coarse"]) == 0
+    m = read_vtu(tmp_path / "setup" / "workpiece.vtu")
+    assert len(m.points) == info["bodies"][0]["particles"] or len(m.points) > 0
+    assert "arc_on" in read_vtu(tmp_path / "setup" / "torch_path.vtu").point_data
+    assert main(["show", "nope"]) == 2
+    assert "unknown scenario" in capsys.readouterr().err

@@ -68,7 +68,7 @@ class _MushyPiecewise:
         return np.interp(np.asarray(T, dtype=np.float64), self.knots, self.values)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Material:
     """One material; see materials.toml for the meaning and the source of every number."""
 
@@ -326,7 +326,23 @@ def load_materials(path: str | Path | None = None) -> MaterialLibrary:
     mats = doc.get("materials")
     if not isinstance(mats, dict) or not mats:
         raise MaterialError(f"{path}: no [materials.<key>] tables")
-    return MaterialLibrary((material_from_dict(k, v) for k, v in mats.items()), source=str(path))
+    return MaterialLibrary((material_from_dict(k, _inherit(k, mats)) for k in mats), source=str(path))
+
+
+def _inherit(key: str, mats: Mapping) -> dict:
+    """A material may say base = "<other key>": it takes every entry of that material and
+    overrides the ones it lists (one source of truth for variants such as a high-sulphur grade)."""
+    raw = dict(mats[key])
+    seen = [key]
+    while "base" in raw:
+        base = raw.pop("base")
+        if not isinstance(base, str) or base not in mats:
+            raise MaterialError(f"material '{seen[-1]}': base {base!r} is not a material of this library")
+        if base in seen:
+            raise MaterialError(f"material '{key}': circular base chain {' -> '.join(seen + [base])}")
+        seen.append(base)
+        raw = {**mats[base], **raw}
+    return raw
 
 
 @lru_cache(maxsize=1)
