@@ -43,7 +43,7 @@ class Principal:
         return self.is_instructor or self.session_id == session_id
 
 
-def ensure_instructor_token(store, configured: str | None, out=sys.stdout) -> str | None:
+def ensure_instructor_token(store, configured: str | None, out=None) -> str | None:
     """Store the configured token's digest, or generate one at first start and print it once.
 
     Returns the plain token when it was generated now (the only time it is ever known), else None.
@@ -56,7 +56,7 @@ def ensure_instructor_token(store, configured: str | None, out=sys.stdout) -> st
     token = new_token()
     store.set_meta(INSTRUCTOR_KEY, digest(token))
     print(f"weldsph: generated the instructor token (shown once, stored hashed): {token}",
-          file=out, flush=True)
+          file=out or sys.stdout, flush=True)
     return token
 
 
