@@ -59,3 +59,20 @@ def test_pool_size_and_pierced():
     summary = weld_summary(p[~hole], np.full((~hole).sum(), 1800.0), f[~hole], H, 1e-4, plate=region)
     d = summary.as_dict()
     assert d["pierced"] and d["max_temperature"] == 1800.0 and d["mass_added"] == 1e-4
+
+
+def test_detached_clusters():
+    from weldsph.welding.summary import detached_clusters
+    pl = plate(0.01, 0.01, 0.001, H)
+    drop = lattice_in_box((0.004, -0.001, 0.004), (0.005, 0.0, 0.005), H)  # a frozen droplet in the air
+    touching = lattice_in_box((0.001, -0.001, 0.001), (0.002, 0.0, 0.002), H)  # sits on the plate
+    pos = np.concatenate([pl.positions, drop, touching])
+    solid = np.ones(len(pos), bool)
+    anchored = np.zeros(len(pos), bool)
+    anchored[: len(pl)] = True
+    det = detached_clusters(pos, solid, anchored, H)
+    assert det.sum() == len(drop)
+    assert np.all(det[len(pl):len(pl) + len(drop)])
+    # liquid particles are never reported; a liquid bridge does not hold a solid cluster
+    solid[len(pl):] = False
+    assert not detached_clusters(pos, solid, anchored, H).any()

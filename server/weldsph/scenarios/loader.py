@@ -4,8 +4,10 @@ A scenario is a TOML file with the sections below (SI units; see the built-ins b
 
   name, description            strings
   [scene]     spacing, coarse_spacing, domain_min, domain_max, capacity ("auto" or int),
-              duration (s; default: the path's), ambient_temperature (K), gravity (m/s^2)
-  [physics]   heat, surface_tension, marangoni, filler (booleans; what passes the scene needs)
+              duration (s; default: the path's), ambient_temperature (K),
+              convection_coefficient (W/(m^2 K), default 15), gravity (m/s^2)
+  [physics]   heat, surface_tension, marangoni, filler, radiation, convection (booleans: the
+              passes the scene needs; filler defaults to whether the process has one)
   [workpiece] builder, material, params = {...}, clamp (bool)
   [table]     enabled, material, layers, margin (m), conducts_heat, hole = [[x0, y0], [x1, y1]]
   [process]   preset, filler_material, overrides = {...}
@@ -55,9 +57,9 @@ _SCHEMA: dict[str, dict[str, tuple[tuple[type, ...], bool]]] = {
     "scene": {"spacing": ((float, int), True), "coarse_spacing": ((float, int), False),
               "domain_min": ((list,), True), "domain_max": ((list,), True), "capacity": ((str, int), False),
               "duration": ((float, int), False), "ambient_temperature": ((float, int), False),
-              "gravity": ((list,), False)},
+              "convection_coefficient": ((float, int), False), "gravity": ((list,), False)},
     "physics": {"heat": ((bool,), False), "surface_tension": ((bool,), False), "marangoni": ((bool,), False),
-                "filler": ((bool,), False)},
+                "filler": ((bool,), False), "radiation": ((bool,), False), "convection": ((bool,), False)},
     "workpiece": {"builder": ((str,), True), "material": ((str,), True), "params": ((dict,), True),
                   "clamp": ((bool,), False)},
     "table": {"enabled": ((bool,), False), "material": ((str,), False), "layers": ((int,), False),
@@ -134,6 +136,7 @@ class BuiltScenario:
     capacity: int
     duration: float
     ambient_temperature: float
+    convection_coefficient: float  # W/(m^2 K), surface particles to the ambient
     gravity: np.ndarray
     physics: dict[str, bool]
     bodies: list[Body]
@@ -230,7 +233,8 @@ class Scenario:
         if np.any(tips < dmin) or np.any(tips > dmax):
             raise ScenarioError(f"{where}: the torch path leaves the scene domain {dmin.tolist()}..{dmax.tolist()}")
 
-        physics = {"heat": True, "surface_tension": True, "marangoni": True, "filler": self.process.filler != "none"}
+        physics = {"heat": True, "surface_tension": True, "marangoni": True, "radiation": True, "convection": True,
+                   "filler": self.process.filler != "none"}
         physics.update(cfg.get("physics", {}))
         if physics["filler"] and self.process.filler == "none":
             raise ScenarioError(f"{where}: physics.filler = true but process '{self.process.process}' has filler = 'none'")
@@ -259,7 +263,12 @@ class Scenario:
         gravity = _vec3(where, "scene.gravity", scene.get("gravity", [0.0, 0.0, -9.81]))
         ambient = _in_range(where, "scene.ambient_temperature", float(scene.get("ambient_temperature", 293.15)),
                             1.0, 1000.0, "K")
-        return BuiltScenario(self.name, h, dmin, dmax, capacity, duration, ambient, gravity, physics, bodies, path,
+        # natural convection from a hot horizontal plate is 5..25 W/(m^2 K) (Incropera ch. 9); the
+        # shielding-gas jet raises it locally, which the default does not model
+        convection = _in_range(where, "scene.convection_coefficient", float(scene.get("convection_coefficient", 15.0)),
+                               0.0, 1.0e4, "W/(m^2 K)")
+        return BuiltScenario(self.name, h, dmin, dmax, capacity, duration, ambient, convection, gravity, physics,
+                             bodies, path,
                              self.process, self.goldak, self.filler_material, materials, reserve, out, repairs)
 
     def _build_mesh(self, work: dict, h: float, mat: Material):

@@ -170,3 +170,22 @@ def weld_summary(positions, temperature, liquid_fraction, spacing: float, filler
         hole = pierced(positions, spacing=spacing, **plate)
     return WeldSummary(float(T.max()) if len(T) else float("nan"),
                        pool_size(positions, liquid_fraction, spacing, travel_dir), float(filler_mass), *hole)
+
+
+def detached_clusters(positions, solid, anchored, spacing: float, link: float = 1.5) -> np.ndarray:
+    """Mask of the solid particles whose cluster (solid particles linked within link * spacing)
+    contains no anchored particle (fixed/clamped workpiece or table): a solidified droplet or
+    spatter that should fall as a rigid body instead of freezing in the air. CPU reference for
+    the solver's connected-components pass."""
+    solid = np.asarray(solid, dtype=bool)
+    anchored = np.asarray(anchored, dtype=bool) & solid
+    idx = np.nonzero(solid)[0]
+    out = np.zeros(len(solid), dtype=bool)
+    if len(idx) == 0:
+        return out
+    labels = connected_components(np.asarray(positions)[idx], link * spacing)
+    held = np.zeros(len(idx), dtype=bool)
+    held_labels = np.unique(labels[anchored[idx]])
+    held[np.isin(labels, held_labels)] = True
+    out[idx[~held]] = True
+    return out
