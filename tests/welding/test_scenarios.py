@@ -109,6 +109,9 @@ def _write(tmp_path, text_from="bars", replace=()):
     ((('fields = ["temperature",', 'fields = ["colour",'),), r"output.fields \['colour'\] unknown"),
     ((("heat = true", "heat = 1"),), "physics.heat must be bool"),
     ((("pool_depth = 2.5e-3", "pool_depth = -2.5e-3"),), r"\[arc\]"),
+    ((('enabled = true\nmaterial = "mild_steel"', 'enabled = true\nmaterial = "lead"'),), "table.material"),
+    ((("conducts_heat = true", "conducts_heat = true\nhole = [[0.01, 0.0], [0.005, 0.01]]"),), "table.hole"),
+    ((("layers = 3", "layers = 50"),), "table.layers"),
 ])
 def test_bad_scenario_files_give_clear_errors(tmp_path, replace, message):
     p = _write(tmp_path, replace=replace)

@@ -210,9 +210,6 @@ class Scenario:
             lo = parts.positions.min(axis=0) - 0.5 * h
             hi = parts.positions.max(axis=0) + 0.5 * h
             hole = tcfg.get("hole")
-            if hole is not None:
-                if not (len(hole) == 2 and all(isinstance(c, list) and len(c) == 2 for c in hole)):
-                    raise ScenarioError(f"{where}: table.hole must be [[x0, y0], [x1, y1]] (m), got {hole!r}")
             base_z = float(lo[2])
             table = wp.table((lo[0] - margin, lo[1] - margin, base_z - layers * h),
                              (hi[0] + margin, hi[1] + margin, base_z), h, tmat, hole=hole)
@@ -340,6 +337,20 @@ def load_scenario(name_or_path, spacing: float | None = None, coarse: bool = Fal
         get_material(work["material"])
     except MaterialError as exc:
         raise ScenarioError(f"{where}: workpiece.material: {exc}") from None
+
+    tcfg = cfg.get("table", {})
+    if "material" in tcfg:
+        try:
+            get_material(tcfg["material"])
+        except MaterialError as exc:
+            raise ScenarioError(f"{where}: table.material: {exc}") from None
+    hole = tcfg.get("hole")
+    if hole is not None:
+        ok = (len(hole) == 2 and all(isinstance(c, list) and len(c) == 2 for c in hole)
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool) for c in hole for v in c))
+        if not ok or not (hole[0][0] < hole[1][0] and hole[0][1] < hole[1][1]):
+            raise ScenarioError(f"{where}: table.hole must be [[x0, y0], [x1, y1]] (m) with x0 < x1, y0 < y1, "
+                                f"got {hole!r}")
 
     pc = cfg["process"]
     try:
