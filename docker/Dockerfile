@@ -27,8 +27,9 @@ WORKDIR /app
 COPY web/ web/
 COPY --from=build /src/web/node_modules web/node_modules
 COPY proto/ proto/
-ENV PATH=/opt/venv/bin:$PATH WELDSPH_WEB_ROOT=/app/web WELDSPH_DATA=/data
+ENV PATH=/opt/venv/bin:$PATH WELDSPH_WEB_DIR=/app/web WELDSPH_DB=/data/weldsph.sqlite3 \
+    WELDSPH_UPLOADS=/data/uploads
 VOLUME /data
 EXPOSE 8000 7447
 # One box: gateway and worker as two processes (the embedded default).
-CMD ["weldsph", "serve", "--host", "0.0.0.0"]
+CMD ["weldsph", "serve", "--host", "0.0.0.0", "--allow-external"]
