@@ -139,12 +139,13 @@ def compressor_study(raw: bytes, label: str) -> list[dict]:
 
 
 def scene_run(scene, name: str, frames: int, codec: str, level: int | None) -> dict:
-    """Stream `frames` frames through encoder and decoder: key size, mean delta size, times."""
+    """Stream `frames` frames through encoder and decoder: key size, mean delta size, key times
+    (best of 3), delta times (median). Decode times include dequantising positions/temperature."""
     enc = SnapshotEncoder(BOX_LO, BOX_HI, codec=codec, level=level, key_interval=0)
     dec = SnapshotDecoder()
     key_bytes = delta_bytes = 0
     n_delta = 0
-    enc_t = dec_t = 0.0
+    enc_ts, dec_ts = [], []
     key_enc_t = key_dec_t = 0.0
     upd = []
     n = 0
@@ -155,7 +156,8 @@ def scene_run(scene, name: str, frames: int, codec: str, level: int | None) -> d
         t0 = time.perf_counter()
         blob = enc.encode(ids, pos, temp, phase, mat, t, k)
         t1 = time.perf_counter()
-        dec.apply(blob)
+        snap = dec.apply(blob)
+        snap.positions, snap.temperature  # what a client needs; a forwarding gateway skips this
         t2 = time.perf_counter()
         if enc.last_info["key"] and k == 0:
             key_bytes, key_enc_t, key_dec_t, key_blob = len(blob), t1 - t0, t2 - t1, blob
@@ -164,14 +166,14 @@ def scene_run(scene, name: str, frames: int, codec: str, level: int | None) -> d
             delta_blobs.append(blob)
             delta_bytes += len(blob)
             n_delta += 1
-            enc_t += t1 - t0
-            dec_t += t2 - t1
+            enc_ts.append(t1 - t0)
+            dec_ts.append(t2 - t1)
             upd.append(enc.last_info.get("n_upd", n) + enc.last_info.get("n_add", 0))
     # key frame times, best of 3 on a fresh encoder/decoder
     ids, pos, temp, phase, mat, t = scene.frame(0)
     _, key_enc_best = _timed(lambda: SnapshotEncoder(BOX_LO, BOX_HI, codec=codec, level=level)
                              .encode(ids, pos, temp, phase, mat, t, 0))
-    _, key_dec_best = _timed(lambda: SnapshotDecoder().apply(key_blob))
+    _, key_dec_best = _timed(lambda: SnapshotDecoder().apply(key_blob).positions)
     mean_delta = delta_bytes / max(n_delta, 1)
     return {
         "scene": name, "n": n, "codec": codec, "level": level,
@@ -179,7 +181,9 @@ def scene_run(scene, name: str, frames: int, codec: str, level: int | None) -> d
         "key_encode_ms": key_enc_best * 1e3, "key_decode_ms": key_dec_best * 1e3,
         "delta_mean_bytes": mean_delta, "delta_B_per_particle": mean_delta / n,
         "delta_mean_changed": float(np.mean(upd)) if upd else 0.0,
-        "delta_encode_ms": enc_t / max(n_delta, 1) * 1e3, "delta_decode_ms": dec_t / max(n_delta, 1) * 1e3,
+        # medians: this runs on shared CPUs where the mean mostly measures the neighbours
+        "delta_encode_ms": float(np.median(enc_ts)) * 1e3 if enc_ts else 0.0,
+        "delta_decode_ms": float(np.median(dec_ts)) * 1e3 if dec_ts else 0.0,
         "stream_kB_per_s_at_30Hz": mean_delta * FPS / 1e3, "_key_blob": key_blob, "_deltas": delta_blobs,
     }
 

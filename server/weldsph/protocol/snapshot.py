@@ -40,11 +40,15 @@ def _box(lo, hi) -> tuple[np.ndarray, np.ndarray]:
 def quantize_positions(positions, box_lo, box_hi) -> np.ndarray:
     """(N, 3) metres -> (N, 3) uint16: q = round((p - lo) / (hi - lo) * 65535), clamped to the box."""
     lo, hi = _box(box_lo, box_hi)
-    p = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-    if not np.all(np.isfinite(p)):
+    p = np.asarray(positions).reshape(-1, 3)
+    if not np.isfinite(p.sum(dtype=np.float64)):   # one pass; NaN and Inf survive a sum
         raise ValueError("positions contain non-finite values")
-    q = np.rint((p - lo) * (POSITION_LEVELS / (hi - lo)))
-    return np.clip(q, 0, POSITION_LEVELS).astype(np.uint16)
+    q = np.subtract(p, lo, dtype=np.float64)
+    q *= POSITION_LEVELS / (hi - lo)
+    np.rint(q, out=q)
+    np.maximum(q, 0, out=q)
+    np.minimum(q, POSITION_LEVELS, out=q)
+    return q.astype(np.uint16)
 
 
 def dequantize_positions(q: np.ndarray, box_lo, box_hi) -> np.ndarray:
@@ -60,10 +64,14 @@ def position_error_bound(box_lo, box_hi) -> np.ndarray:
 
 def quantize_temperature(temperature) -> np.ndarray:
     """K -> uint16 in steps of 0.1 K (0 .. 6553.5 K, clamped)."""
-    t = np.asarray(temperature, dtype=np.float64).reshape(-1)
-    if not np.all(np.isfinite(t)):
+    t = np.asarray(temperature).reshape(-1)
+    if not np.isfinite(t.sum(dtype=np.float64)):
         raise ValueError("temperature contains non-finite values")
-    return np.clip(np.rint(t / TEMPERATURE_STEP), 0, 65535).astype(np.uint16)
+    q = np.divide(t, TEMPERATURE_STEP, dtype=np.float64)
+    np.rint(q, out=q)
+    np.maximum(q, 0, out=q)
+    np.minimum(q, 65535, out=q)
+    return q.astype(np.uint16)
 
 
 def dequantize_temperature(q: np.ndarray) -> np.ndarray:
@@ -129,21 +137,39 @@ def _read_key_section(buf: memoryview, off: int, n: int) -> tuple[_Table, int]:
     return _Table(ids, np.stack(cols[:3], axis=1), cols[3], phase, material), off
 
 
-@dataclass
 class Snapshot:
-    """A decoded frame: the whole particle table after applying it, in metres, K and phase codes."""
-    frame: int
-    sim_time: float
-    key: bool
-    ids: np.ndarray            # uint32 (N,)
-    positions: np.ndarray      # float32 (N, 3), metres
-    temperature: np.ndarray    # float32 (N,), K
-    phase: np.ndarray          # uint8 (N,)
-    material: np.ndarray       # uint8 (N,)
-    changed: np.ndarray | None  # rows changed in place or appended (sorted); None: rows shifted, all new
-    n_removed: int = 0
-    n_updated: int = 0
-    n_added: int = 0
+    """A decoded frame: the whole particle table after applying it, in metres, K and phase codes.
+
+    ids (N,) uint32, positions (N, 3) float32 m, temperature (N,) float32 K, phase (N,) uint8,
+    material (N,) uint8; changed: rows changed in place or appended (sorted), None when rows
+    shifted and everything is new. positions and temperature are computed on first access (a
+    gateway that only forwards frames never pays for them).
+    """
+
+    def __init__(self, frame: int, sim_time: float, key: bool, table: "_Table", box_lo, box_hi,
+                 changed: np.ndarray | None, n_removed: int = 0, n_updated: int = 0, n_added: int = 0):
+        self.frame, self.sim_time, self.key = frame, sim_time, key
+        self._table, self._lo, self._hi = table, box_lo, box_hi
+        self.ids, self.phase, self.material = table.ids, table.phase, table.material
+        self.changed = changed
+        self.n_removed, self.n_updated, self.n_added = n_removed, n_updated, n_added
+        self._positions = self._temperature = None
+
+    @property
+    def positions(self) -> np.ndarray:
+        if self._positions is None:
+            self._positions = dequantize_positions(self._table.q, self._lo, self._hi)
+        return self._positions
+
+    @property
+    def temperature(self) -> np.ndarray:
+        if self._temperature is None:
+            self._temperature = dequantize_temperature(self._table.tq)
+        return self._temperature
+
+    def __repr__(self) -> str:
+        return (f"Snapshot(frame={self.frame}, sim_time={self.sim_time}, key={self.key}, n={self.ids.size}, "
+                f"changed={None if self.changed is None else self.changed.size})")
 
 
 # ---------------------------------------------------------------- encoder
@@ -282,9 +308,13 @@ class SnapshotEncoder:
             add_mask[ic[remat]] = True
             ic, ip = ic[~remat], ip[~remat]
         pq, pt, pph = prev.q[ip], prev.tq[ip], prev.phase[ip]
-        changed = ((cur.q[ic] != pq).any(axis=1)
-                   | (np.abs(cur.tq[ic].astype(np.int32) - pt.astype(np.int32)) > self.temperature_threshold_q)
-                   | (cur.phase[ic] != pph))
+        cq = cur.q[ic]
+        # column by column: numpy's any(axis=1) over 3 columns is several times slower
+        changed = cq[:, 0] != pq[:, 0]
+        changed |= cq[:, 1] != pq[:, 1]
+        changed |= cq[:, 2] != pq[:, 2]
+        changed |= cur.phase[ic] != pph
+        changed |= np.abs(cur.tq[ic].astype(np.int32) - pt) > self.temperature_threshold_q
         sel = np.flatnonzero(changed)                      # positions within the common list
         n_add = 0 if add_mask is None else int(add_mask.sum())
         n_upd = int(sel.size)
@@ -447,10 +477,8 @@ class SnapshotDecoder:
         return t, changed, (n_rem, n_upd, n_add)
 
     def _snapshot(self, key: bool, changed, n_rem: int, n_upd: int, n_add: int) -> Snapshot:
-        t = self._table
-        return Snapshot(self.frame, self.sim_time, key, t.ids,
-                        dequantize_positions(t.q, self.box_lo, self.box_hi), dequantize_temperature(t.tq),
-                        t.phase, t.material, changed, n_rem, n_upd, n_add)
+        return Snapshot(self.frame, self.sim_time, key, self._table, self.box_lo, self.box_hi, changed,
+                        n_rem, n_upd, n_add)
 
     @property
     def quantized(self) -> dict:
