@@ -194,6 +194,8 @@ class Scenario:
             raise ScenarioError(f"{where}: [workpiece] params for builder '{work['builder']}': {exc}") from None
         except (wp.WorkpieceError, MaterialError) as exc:
             raise ScenarioError(f"{where}: [workpiece]: {exc}") from None
+        except ValueError as exc:  # e.g. numpy refusing a malformed parameter
+            raise ScenarioError(f"{where}: [workpiece] params for builder '{work['builder']}': {exc}") from None
         if not work.get("clamp", True):
             parts.fixed[:] = False
         bodies = [Body("solid", "workpiece", parts)]

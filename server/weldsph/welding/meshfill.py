@@ -300,10 +300,12 @@ def fill_mesh(mesh: trimesh.Trimesh, spacing: float, repair: bool = False) -> Me
         mesh, repairs = repair_mesh(mesh)
     tri = np.asarray(mesh.triangles, dtype=np.float64)
     lo, hi = mesh.bounds
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))) or np.any(np.abs(np.concatenate([lo, hi])) > 100.0):
+        raise MeshError(f"mesh bounds {lo.tolist()}..{hi.tolist()} m are not finite or beyond 100 m: check the scale")
     lo_idx = np.floor(lo / h - 0.5).astype(np.int64)
     hi_idx = np.ceil(hi / h - 0.5).astype(np.int64)
     shape = tuple(int(s) for s in (hi_idx - lo_idx + 1))
-    total = int(np.prod(shape))
+    total = math.prod(shape)
     if total > MAX_PARTICLES:
         raise MeshError(f"mesh bounding box at spacing {h} m spans {total} lattice points (> {MAX_PARTICLES}); "
                         f"coarsen the spacing or check the mesh scale (units)")
@@ -328,11 +330,18 @@ def mesh_part(file, spacing: float, material="mild_steel", scale: float = 1.0, t
     """A workpiece from a mesh file: scaled (mesh units -> m), optionally placed with its lowest
     point on the table (z = 0) and centred on x/y = 0 before `translate`; `clamp_below` fixes the
     particles with z below that height (m). Returns the ParticleSet and the fill report."""
+    if clamp_below is not None and not (isinstance(clamp_below, (int, float)) and not isinstance(clamp_below, bool)
+                                        and math.isfinite(clamp_below)):
+        raise MeshError(f"clamp_below must be a height in m, got {clamp_below!r}")
+    try:
+        offset = np.asarray(translate, dtype=np.float64).reshape(3)
+    except (TypeError, ValueError):
+        raise MeshError(f"translate must be 3 numbers (m), got {translate!r}") from None
     mesh = load_mesh(file, scale)
     if place_on_table:
         lo, hi = mesh.bounds
         mesh.apply_translation([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
-    mesh.apply_translation(np.asarray(translate, dtype=np.float64))
+    mesh.apply_translation(offset)
     fill = fill_mesh(mesh, spacing, repair=repair)
     n = fill.count
     fixed = np.zeros(n, dtype=bool) if clamp_below is None else fill.positions[:, 2] < clamp_below

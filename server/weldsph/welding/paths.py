@@ -32,8 +32,18 @@ class PathError(ValueError):
     """Bad path parameters or a bad line in a path file (the message names the line)."""
 
 
+def _floats(v, what: str) -> np.ndarray:
+    """numpy float64 array of v, or PathError naming `what` (ragged lists, strings, ...)."""
+    if isinstance(v, (str, bytes)):
+        raise PathError(f"{what} must be numbers, got {v!r}")
+    try:
+        return np.asarray(v, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise PathError(f"{what} must be numbers in a regular array, got {v!r}") from None
+
+
 def _unit(v, what: str) -> np.ndarray:
-    a = np.asarray(v, dtype=np.float64)
+    a = _floats(v, what)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise PathError(f"{what} must be 3 finite numbers, got {v!r}")
     n = np.linalg.norm(a)
@@ -43,7 +53,7 @@ def _unit(v, what: str) -> np.ndarray:
 
 
 def _point(v, what: str) -> np.ndarray:
-    a = np.asarray(v, dtype=np.float64)
+    a = _floats(v, what)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise PathError(f"{what} must be 3 finite numbers [m], got {v!r}")
     return a
@@ -59,8 +69,8 @@ class KeyframePath:
     """Piecewise-linear path through keyframes (times strictly increasing, starting at 0)."""
 
     def __init__(self, times, points, axes=None, arc=None, source: str = "keyframes"):
-        t = np.asarray(times, dtype=np.float64)
-        p = np.asarray(points, dtype=np.float64)
+        t = _floats(times, f"{source}: times")
+        p = _floats(points, f"{source}: points")
         if t.ndim != 1 or len(t) < 1 or p.shape != (len(t), 3):
             raise PathError(f"{source}: need K times and (K, 3) points, got {t.shape} and {p.shape}")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(p))):
@@ -73,7 +83,7 @@ class KeyframePath:
         if axes is None:
             a = np.tile(np.asarray(DEFAULT_AXIS), (len(t), 1))
         else:
-            a = np.asarray(axes, dtype=np.float64)
+            a = _floats(axes, f"{source}: axes")
             if a.shape != (len(t), 3):
                 raise PathError(f"{source}: axes must be (K, 3), got {a.shape}")
             n = np.linalg.norm(a, axis=1)
@@ -81,6 +91,9 @@ class KeyframePath:
                 raise PathError(f"{source}: torch axis of keyframe {int(np.argmax(~(n >= 1e-12)))} is zero")
             a = a / n[:, None]
         segs = max(len(t) - 1, 1)
+        if arc is not None and not (isinstance(arc, (list, tuple, np.ndarray))
+                                    and all(isinstance(x, (bool, np.bool_)) for x in arc)):
+            raise PathError(f"{source}: arc must be a list of booleans (one per segment), got {arc!r}")
         arc_flags = np.ones(segs, dtype=bool) if arc is None else np.asarray(arc, dtype=bool)
         if arc_flags.shape != (segs,):
             raise PathError(f"{source}: need one arc flag per segment ({segs}), got {arc_flags.shape}")
@@ -162,7 +175,7 @@ class StraightPath(KeyframePath):
 
 class PolylinePath(KeyframePath):
     def __init__(self, points, speed: float, axis=DEFAULT_AXIS):
-        p = np.asarray(points, dtype=np.float64)
+        p = _floats(points, "polyline points")
         if p.ndim != 2 or p.shape[1] != 3 or len(p) < 2:
             raise PathError(f"polyline needs at least 2 points of 3 coordinates, got shape {p.shape}")
         v = _positive(speed, "travel speed", "m/s")
@@ -472,7 +485,9 @@ def path_from_spec(kind: str, params: dict, base_dir: Path | None = None) -> Key
                     raise PathError(f"path kind 'csv' takes only 'file', got extra {sorted(params)}")
                 return read_csv_path(f)
             return read_gcode_path(f, **params)
-    except TypeError as exc:
+    except PathError:
+        raise
+    except (TypeError, ValueError) as exc:
         raise PathError(f"path kind '{kind}': {exc}") from None
     raise PathError(f"unknown path kind {kind!r}; known: straight, weave, hold, polyline, keyframes, csv, gcode")
 

@@ -93,7 +93,7 @@ def lattice_in_box(lo, hi, spacing: float) -> np.ndarray:
     i0 = np.ceil(lo / h - 0.5 - 1e-9).astype(np.int64)
     i1 = np.ceil(hi / h - 0.5 - 1e-9).astype(np.int64)  # exclusive
     counts = np.maximum(i1 - i0, 0)
-    total = int(np.prod(counts))
+    total = math.prod(int(c) for c in counts)  # Python ints: no int64 overflow for absurd boxes
     if total > MAX_PARTICLES:
         raise WorkpieceError(f"box {lo.tolist()}..{hi.tolist()} at spacing {h} m would need {total} particles "
                              f"(> {MAX_PARTICLES}); coarsen the spacing")
