@@ -158,3 +158,20 @@ def test_static_client_files(service):
     assert service.http.get("/vendor/msgpack/package.json").status_code == 200
     assert service.http.get("/vendor/leapjs/package.json").status_code == 200
     assert service.http.get("/proto/schema.json").json()["protocol"] == "weldsph"
+
+
+def test_web_client_and_its_import_map_are_served(service):
+    import json
+    from conftest import REPO
+    imports = json.loads((REPO / "web" / "importmap.json").read_text())["imports"]
+    for name, url in imports.items():
+        if url.endswith("/"):       # a prefix (three/addons/): checked below with a file
+            continue
+        r = service.http.get(url)
+        assert r.status_code == 200, url
+        assert "javascript" in r.headers["content-type"], (url, r.headers["content-type"])
+    r = service.http.get("/")
+    assert r.status_code == 200 and "importmap" in r.text
+    assert service.http.get("/instructor.html").status_code == 200
+    assert service.http.get("/vendor/three/examples/jsm/controls/OrbitControls.js").status_code == 200
+    assert service.http.get("/vendor/leapjs/leap-1.1.1.js").status_code == 200
