@@ -166,3 +166,25 @@ def test_cli_show_and_export(tmp_path, capsys):
     assert "arc_on" in read_vtu(tmp_path / "setup" / "torch_path.vtu").point_data
     assert main(["show", "nope"]) == 2
     assert "unknown scenario" in capsys.readouterr().err
+
+
+def test_shipped_bunny_matches_its_generator():
+    import trimesh
+
+    from weldsph.scenarios.meshes.make_bunny import build_mesh
+    shipped = trimesh.load(SCENARIO_DIR / "meshes" / "bunny_like.obj", force="mesh")
+    fresh = build_mesh()
+    assert len(shipped.faces) == len(fresh.faces)
+    assert shipped.volume == pytest.approx(fresh.volume, rel=1e-4)
+
+
+@pytest.mark.parametrize("name", list_scenarios())
+def test_builds_into_a_solver_scene(name):
+    solver = pytest.importorskip("weldsph.solver")
+    b = load_scenario(name, coarse=True).build()
+    scene = solver.Scene(solver.SolverSettings(spacing=b.spacing, gravity=b.gravity.tolist()),
+                         solver.Domain.box(b.domain_min, b.domain_max),
+                         bodies=[solver.Body("fluid" if x.kind == "solid" else "boundary", x.particles.positions,
+                                             name=x.name) for x in b.bodies],
+                         capacity=b.capacity, name=b.name)
+    assert scene.particle_count() == b.particle_count <= scene.capacity
