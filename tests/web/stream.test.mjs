@@ -126,3 +126,14 @@ test('connection state says what happens, counts reconnects', () => {
   s.closed('session ended');
   assert.match(s.label(), /session ended/);
 });
+
+test('layers: a rebuild held back by the rate limit happens on poll() once due', () => {
+  const L = new ParticleLayers({ quietSnapshots: 2, minRebuildInterval: 0.25 });
+  const f = plate(10);
+  L.update(f, 0); L.update(f, 0.01); L.update(f, 0.02); // quiet reached at 0.01, rebuild due at 0.25
+  assert.equal(L.staticIndices.length, 0);
+  assert.equal(L.poll(f, 0.1), false);
+  assert.equal(L.poll(f, 0.3), true);
+  assert.equal(L.staticIndices.length, 10);
+  assert.equal(L.poll(f, 0.9), false, 'nothing pending');
+});

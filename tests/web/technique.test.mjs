@@ -48,11 +48,10 @@ test('travel speed from noisy samples: 5 mm/s within 3 %, direction +x', () => {
     est.add(t, [0.005 * t + 2e-4 * rnd(), 0.015 + 2e-4 * rnd(), 2e-4 * rnd()]);
   }
   near(est.speed(), 0.005, 0.00015);
-  const d = est.direction([0, 0, 1]);
-  assert.ok(d[0] > 0.95, JSON.stringify(d));
+  assert.deepEqual(est.directionAlong([1, 0, 0]), [1, 0, 0]);
   const still = new TravelEstimator({ normal: N });
   assert.equal(still.speed(), 0);
-  assert.deepEqual(still.direction([0, 0, 1]), [0, 0, 1]);
+  assert.deepEqual(still.directionAlong([1, 0, 0]), [1, 0, 0]);
 });
 
 test('vertical motion is not travel; old samples leave the window', () => {
@@ -79,4 +78,15 @@ test('default travel plane is the scene horizontal (z up): vertical z motion is 
   const est = new TravelEstimator();
   for (let i = 0; i < 30; i++) est.add(i / 60, [0.001 * i, 0, 0.002 * i]);
   near(est.speed(), 0.06, 1e-9);
+});
+
+test('travelling backwards along the joint flips the weld direction; pauses keep it', () => {
+  const est = new TravelEstimator({ window: 0.5, normal: N });
+  for (let i = 0; i < 30; i++) est.add(i / 60, [-0.004 * (i / 60), 0.01, 0]);
+  assert.deepEqual(est.directionAlong([1, 0, 0]), [-1, 0, 0]);
+  for (let i = 30; i < 90; i++) est.add(i / 60, [-0.002, 0.01, 0]); // still
+  assert.deepEqual(est.directionAlong([1, 0, 0]), [-1, 0, 0], 'sign held while still');
+  const push = [-Math.sin(deg(12)), -Math.cos(deg(12)), 0]; // wire ahead of a torch moving to -x
+  const f = techniqueFigures({ tip: [0, 0.015, 0], axis: push, surfacePoint: [0, 0, 0], normal: N, weldAxis: [1, 0, 0], estimator: est });
+  near(f.travelAngleDeg, 12, 1e-9, 'push while travelling to -x');
 });

@@ -93,17 +93,24 @@ export class TravelEstimator {
     return v ? length(v) : 0;
   }
 
-  /** Unit travel direction, or the fallback when the torch is (almost) still. */
-  direction(fallback, minSpeed = 5e-4) {
+  /**
+   * Direction of travel along the joint's weld axis: +axis or -axis by the sign of the motion
+   * along it; the last sign is kept while the torch is (almost) still, so a pause or an angle
+   * change does not flip push into drag.
+   */
+  directionAlong(axis, minSpeed = 1e-3) {
     const v = this.velocity();
-    if (!v || length(v) < minSpeed) return fallback;
-    return normalize(v);
+    if (v) {
+      const along = dot(v, axis);
+      if (Math.abs(along) >= minSpeed) this.sign = along >= 0 ? 1 : -1;
+    }
+    return this.sign === -1 ? [-axis[0] || 0, -axis[1] || 0, -axis[2] || 0] : axis;
   }
 }
 
 /** All four figures at once, in the units a welder uses (mm/s, degrees, mm). */
 export function techniqueFigures({ tip, axis, surfacePoint, normal, weldAxis, estimator }) {
-  const weld = estimator ? estimator.direction(weldAxis) : weldAxis;
+  const weld = estimator ? estimator.directionAlong(weldAxis) : weldAxis;
   return {
     travelSpeedMmS: estimator ? estimator.speed() * 1000 : 0,
     workAngleDeg: workAngleDeg(axis, normal, weld),

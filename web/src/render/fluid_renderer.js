@@ -6,6 +6,7 @@
 //   depthRT -> smoothed                               BilateralDepthPass (H+V, n iterations)
 //   smoothed -> normalRT                              NormalReconstructionPass
 //   everything -> screen                              MetalShadingPass
+//   overlay (arc glare) -> screen, additive
 import * as THREE from 'three';
 import { floatTarget, halfTarget } from './passes/render_targets.js';
 import { SphereImpostorPass } from './passes/SphereImpostorPass.js';
@@ -44,6 +45,18 @@ export class FluidRenderer {
     this.lastStaticKey = null;
   }
 
+  /** Whether the cached static layer must be re-splatted: new content, or the view moved by more
+   *  than rounding (OrbitControls re-derives the camera every frame with last-bit drift). */
+  staticLayerStale(particles, camera, radius) {
+    const now = [particles.uploadedStaticVersion, radius, this.width, this.height,
+      ...camera.matrixWorld.elements, ...camera.projectionMatrix.elements];
+    const last = this.lastStaticKey;
+    let stale = !last || last.length !== now.length || last[0] !== now[0] || last[1] !== now[1] || last[2] !== now[2] || last[3] !== now[3];
+    for (let i = 4; !stale && i < now.length; i++) stale = Math.abs(now[i] - last[i]) > 1e-7;
+    if (stale) this.lastStaticKey = now;
+    return stale;
+  }
+
   /**
    * opts: {mode: 'metal'|'temperature', raw: bool, radius, lightDirWorld, arcPosWorld, arcColor,
    * colormapRange}. `particles` is a ParticleBuffers.
@@ -60,14 +73,11 @@ export class FluidRenderer {
     r.setRenderTarget(this.sceneRT);
     r.render(scene, camera);
 
-    const key = particles.uploadedStaticVersion + ':' + camera.matrixWorld.elements.join(',') + ':' +
-      camera.projectionMatrix.elements.join(',') + ':' + radius;
-    if (key !== this.lastStaticKey) {
+    if (this.staticLayerStale(particles, camera, radius)) {
       this.impostors.renderDepth(r, particles.staticScene, camera, this.staticRT, true);
       this.impostors.setView(camera, radius, this.height >> 1);
       this.impostors.renderThickness(r, particles.staticScene, camera, this.staticThickRT, true);
       this.impostors.setView(camera, radius, this.height);
-      this.lastStaticKey = key;
       this.stats.staticSplats++;
     }
     this.layerCopy.copyWithDepth(r, this.staticRT, camera, this.depthRT);
@@ -85,5 +95,12 @@ export class FluidRenderer {
       lightDirWorld: opts.lightDirWorld, arcPosWorld: opts.arcPosWorld, arcColor: opts.arcColor,
       mode: opts.mode, colormapRange: opts.colormapRange,
     });
+    if (opts.overlay) {
+      // glare on top of everything (the arc): additive, after tone mapping, no depth
+      const auto = r.autoClear;
+      r.autoClear = false;
+      r.render(opts.overlay, camera);
+      r.autoClear = auto;
+    }
   }
 }

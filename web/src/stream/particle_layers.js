@@ -45,6 +45,15 @@ export class ParticleLayers {
     if (urgent || (this.pendingRebuild && now - this.lastRebuild >= this.minRebuildInterval)) this.rebuild(frame, now);
   }
 
+  /** A rebuild deferred by the rate limit happens here once it is due (called every display frame). */
+  poll(frame, now) {
+    if (this.pendingRebuild && frame && frame.count === this.count && now - this.lastRebuild >= this.minRebuildInterval) {
+      this.rebuild(frame, now);
+      return true;
+    }
+    return false;
+  }
+
   resize(n, frame) {
     // a changed particle count (filler added, or a new key frame): start over, all dynamic
     this.count = n;

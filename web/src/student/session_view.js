@@ -8,7 +8,7 @@ import { ParticleBuffers } from '../render/particle_buffers.js';
 import { SnapshotInterpolator } from '../stream/interpolation.js';
 import { ParticleLayers } from '../stream/particle_layers.js';
 import { SurfaceHeight } from '../input/surface_height.js';
-import { createEnvironment, createWorkshop, placeTorch } from './workshop_scene.js';
+import { createEnvironment, createWorkshop, placeTorch, createArcGlare } from './workshop_scene.js';
 import { UP } from '../scene_axes.js';
 import { DEFAULT_RANGE } from '../render/colormap.js';
 
@@ -44,6 +44,7 @@ export class SessionView {
     this.layers = new ParticleLayers();
     this.options = { mode: 'metal', raw: false, colormapRange: { ...DEFAULT_RANGE }, smoothingIterations: 2 };
     this.torch = { tip: [0, 0, 0.02], axis: [0, 0, -1], arc: false, visible: false };
+    this.glare = createArcGlare();
     this.setBox([-0.03, -0.015, 0], [0.03, 0.015, 0.01], 0.001);
     this.frameTimes = [];
     this.lastSample = null;
@@ -142,6 +143,7 @@ export class SessionView {
     this.surfaceField(now);
     if (sample) {
       const latest = this.interpolator.latest;
+      if (this.layers.poll(latest, now)) this.particles.updateStatic(latest, this.layers);
       this.particles.updateDynamic(sample, latest.phase, this.layers.dynamicIndices);
     }
     const { torch, arcLight } = this.workshop;
@@ -160,10 +162,14 @@ export class SessionView {
         arcColor = new THREE.Vector3(6, 7, 9).multiplyScalar(flicker);
       } else arcLight.intensity = 0;
     }
+    this.glare.sprite.visible = this.torch.visible && this.torch.arc;
+    this.glare.sprite.position.copy(arcLight.position);
+    const glareSize = 6 * this.spacing * (0.9 + 0.1 * Math.sin(now * 61));
+    this.glare.sprite.scale.set(glareSize, glareSize, 1);
     this.fluid.render(this.workshop.scene, this.camera, this.particles, {
       ...this.options, radius: this.radius,
       lightDirWorld: this.workshop.keyLight.position.clone().normalize(),
-      arcPosWorld: arcLight.position.clone(), arcColor,
+      arcPosWorld: arcLight.position.clone(), arcColor, overlay: this.glare.scene,
     });
     this.frameTimes.push(now);
     while (this.frameTimes.length > 2 && now - this.frameTimes[0] > 2) this.frameTimes.shift();

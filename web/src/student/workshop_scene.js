@@ -72,3 +72,26 @@ export function createWorkshop(box) {
   scene.add(torch);
   return { scene, table, torch, keyLight: key, arcLight };
 }
+
+/** Arc glare: an additive sprite drawn over the finished image at the arc. */
+export function createArcGlare() {
+  const c = document.createElement('canvas');
+  c.width = c.height = 128;
+  const g = c.getContext('2d');
+  const grad = g.createRadialGradient(64, 64, 0, 64, 64, 64);
+  grad.addColorStop(0, 'rgba(255,255,255,1)');
+  grad.addColorStop(0.15, 'rgba(200,225,255,0.9)');
+  grad.addColorStop(0.5, 'rgba(120,160,255,0.25)');
+  grad.addColorStop(1, 'rgba(80,120,255,0)');
+  g.fillStyle = grad;
+  g.fillRect(0, 0, 128, 128);
+  const tex = new THREE.CanvasTexture(c);
+  tex.colorSpace = THREE.SRGBColorSpace;
+  const sprite = new THREE.Sprite(new THREE.SpriteMaterial({
+    map: tex, blending: THREE.AdditiveBlending, depthTest: false, depthWrite: false, transparent: true,
+  }));
+  sprite.name = 'arc-glare';
+  const scene = new THREE.Scene();
+  scene.add(sprite);
+  return { scene, sprite };
+}

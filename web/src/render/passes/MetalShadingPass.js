@@ -22,7 +22,7 @@ export class MetalShadingPass {
         tScene: { value: null }, tSceneDepth: { value: null }, tSurface: { value: null },
         tNormal: { value: null }, tThickness: { value: null },
         tBlackbody: { value: bbTex }, tColormap: { value: cmTex },
-        tEnv: { value: envCube.texture }, uEnvMaxLod: { value: Math.log2(envCube.width) }, uEnvIntensity: { value: 0.55 },
+        tEnv: { value: envCube.texture }, uEnvMaxLod: { value: Math.log2(envCube.width) }, uEnvIntensity: { value: 0.42 },
         uBlackbodyRange: { value: new THREE.Vector2(bb.tMin, bb.tMax) },
         uColormapRange: { value: new THREE.Vector2(DEFAULT_RANGE.tMin, DEFAULT_RANGE.tMax) },
         uGlowGain: { value: 6.0 }, uExposure: { value: 1.0 }, uMode: { value: 0 },

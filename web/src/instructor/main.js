@@ -1,0 +1,102 @@
+// Instructor page: sign in with the instructor token, see every live session (student,
+// scenario, status, real-time factor, molten particles), open one read-only (observer role):
+// the same view as the student's, orbiting freely or following the weld pool.
+import { SessionView } from '../student/session_view.js';
+import { SessionSocket, sessionUrl } from '../net/session_socket.js';
+import { fetchSessions, sessionFigures } from './session_list.js';
+import { pageConfig } from '../config.js';
+
+const $ = (id) => document.getElementById(id);
+const cfg = pageConfig();
+const state = { token: sessionStorage.getItem('weldsph.instructorToken') ?? '', sessions: [], watching: null, socket: null, metrics: {} };
+const view = new SessionView($('view'), { pixelRatio: cfg.pixelRatio });
+window.__weldsphInstructor = { state, view };
+
+$('token').value = state.token;
+$('token-form').addEventListener('submit', (e) => {
+  e.preventDefault();
+  state.token = $('token').value.trim();
+  sessionStorage.setItem('weldsph.instructorToken', state.token);
+  refresh();
+});
+$('watch-temperature').addEventListener('change', (e) => { view.options.mode = e.target.checked ? 'temperature' : 'metal'; });
+
+async function refresh() {
+  if (!state.token) return;
+  try {
+    state.sessions = await fetchSessions(state.token);
+    $('list-status').textContent = `${state.sessions.length} live session(s)`;
+  } catch (err) {
+    $('list-status').textContent = err.message;
+    state.sessions = [];
+  }
+  const body = $('session-table').querySelector('tbody');
+  body.innerHTML = '';
+  for (const s of state.sessions) {
+    const f = sessionFigures(s);
+    const tr = document.createElement('tr');
+    tr.dataset.session = s.id;
+    if (state.watching === s.id) tr.className = 'selected';
+    for (const v of [f.student, f.scenario, f.status, f.rtf, f.molten]) {
+      const td = document.createElement('td');
+      td.textContent = v;
+      tr.append(td);
+    }
+    const td = document.createElement('td');
+    const b = document.createElement('button');
+    b.textContent = state.watching === s.id ? 'watching' : 'watch';
+    b.className = 'watch-button';
+    b.addEventListener('click', () => watch(s));
+    td.append(b);
+    tr.append(td);
+    body.append(tr);
+  }
+}
+
+function watch(s) {
+  state.socket?.close();
+  state.watching = s.id;
+  view.interpolator.reset();
+  $('watch-panel').hidden = false;
+  $('watch-title').textContent = `${s.student} – ${sessionFigures(s).scenario}`;
+  state.socket = new SessionSocket({
+    url: sessionUrl(location, s.id, null), session: s.id, token: state.token, role: 'observer',
+    handlers: {
+      onWelcome: (m) => { view.setBox(m.box_lo, m.box_hi, m.spacing); view.interpolator.reset(); },
+      onSnapshot: (snap) => view.pushSnapshot(snap),
+      onMetrics: (m) => { state.metrics = m; },
+      onStatus: (st) => { $('watch-connection').textContent = st.label(); },
+      onError: (m) => { $('watch-connection').textContent = `${m.code}: ${m.message}`; },
+    },
+  });
+  refresh();
+}
+
+/** Camera target on the weld pool (centroid of mushy/liquid particles), eased. */
+function followPool() {
+  const f = view.interpolator.latest;
+  if (!f || !$('follow-pool').checked) return;
+  let n = 0, x = 0, y = 0, z = 0;
+  for (let i = 0; i < f.count; i++) {
+    if (f.phase[i] === 0) continue;
+    x += f.positions[3 * i]; y += f.positions[3 * i + 1]; z += f.positions[3 * i + 2]; n++;
+  }
+  if (n < 3) return;
+  const t = view.controls.target;
+  const dx = (x / n - t.x) * 0.05, dy = (y / n - t.y) * 0.05, dz = (z / n - t.z) * 0.05;
+  t.set(t.x + dx, t.y + dy, t.z + dz);
+  view.camera.position.set(view.camera.position.x + dx, view.camera.position.y + dy, view.camera.position.z + dz);
+}
+
+function frame() {
+  followPool();
+  view.render();
+  const m = state.metrics;
+  $('watch-figures').textContent = state.watching
+    ? `RTF ${Number.isFinite(m.rtf) ? m.rtf.toFixed(2) : '–'} · particles ${m.particles ?? view.interpolator.latest?.count ?? '–'} · molten ${m.pool_particles ?? '–'} · ${view.fps.toFixed(0)} fps · snapshots ${state.socket?.snapshots ?? 0}`
+    : '';
+  requestAnimationFrame(frame);
+}
+requestAnimationFrame(frame);
+setInterval(refresh, 2000);
+refresh();
