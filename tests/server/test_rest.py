@@ -175,3 +175,16 @@ def test_web_client_and_its_import_map_are_served(service):
     assert service.http.get("/instructor.html").status_code == 200
     assert service.http.get("/vendor/three/examples/jsm/controls/OrbitControls.js").status_code == 200
     assert service.http.get("/vendor/leapjs/leap-1.1.1.js").status_code == 200
+
+
+def test_builtin_welding_scenarios_are_listed_and_refused_clearly_until_runnable(service):
+    scen = {s["id"]: s for s in service.http.get("/api/scenarios").json()}
+    assert "bars" in scen and scen["bars"]["kind"] == "weld"
+    assert scen["bars"]["spec"]["process"]["process"] in ("GMAW", "GTAW", "SMAW")
+    r = service.http.post("/api/sessions", json={"scenario": "bars"}, headers=service.admin)
+    if scen["bars"]["runnable"]:
+        assert r.status_code == 201, r.text
+    else:
+        assert r.status_code == 422 and "welding physics" in r.json()["detail"]
+        rows = service.http.get("/api/sessions", headers=service.admin).json()
+        assert all(x["status"] == "ended" for x in rows if x["scenario"] == "bars")

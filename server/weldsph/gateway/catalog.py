@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 BUILTINS: dict[str, dict] = {
     "dam-break": {
         "name": "Dam break (water column collapse)", "kind": "fluid",
@@ -14,12 +16,34 @@ BUILTINS: dict[str, dict] = {
 }
 
 
+def _welding_builtins() -> dict[str, dict]:
+    """The welding scenario files of weldsph.scenarios (the thesis's cases), by name."""
+    try:
+        from weldsph.scenarios import list_scenarios, load_scenario
+    except ImportError:
+        return {}
+    out = {}
+    for name in list_scenarios():
+        try:
+            sc = load_scenario(name)
+        except Exception:     # a broken file is the welding module's test failure, not ours
+            continue
+        desc = sc.config.get("description") or name
+        out[name] = {"name": desc, "kind": "weld",
+                     "spec": {"kind": "weld", "builtin": name, "spacing": sc.spacing,
+                              "process": dataclasses.asdict(sc.process)}}
+    return out
+
+
+BUILTINS.update(_welding_builtins())
+
+
 def welding_runnable() -> bool:
     try:
-        from weldsph import welding
+        from weldsph.welding import build_scene  # noqa: F401
     except ImportError:
         return False
-    return hasattr(welding, "build_scene")
+    return True
 
 
 def describe(sid: str, name: str, kind: str, spec: dict, builtin: bool) -> dict:

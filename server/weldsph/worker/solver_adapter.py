@@ -71,14 +71,12 @@ def build_scene(spec: dict):
         return make(**spec.get("args", {}))
     if kind == "weld":
         try:
-            from weldsph import welding  # lands with the welding physics
+            from weldsph.welding import build_scene as build_weld   # lands with issue 3
         except ImportError:
             raise ScenarioError("welding scenarios are stored and validated, but the welding "
-                                "physics is not available in this build yet") from None
-        build = getattr(welding, "build_scene", None)
-        if build is None:
-            raise ScenarioError("this build's welding module has no build_scene(spec)")
-        return build(spec)
+                                "physics is not part of this solver build yet "
+                                "(weldsph.welding.build_scene is missing)") from None
+        return build_weld(spec)
     raise ScenarioError(f"unknown scenario kind {kind!r}")
 
 
