@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import pytest
+from websockets.exceptions import ConnectionClosed
+
 from conftest import INSTRUCTOR, TINY, wait_for
 from wsclient import WsClient
 
@@ -16,10 +19,15 @@ def test_solver_error_ends_only_that_session(service):
     bad = service.create_session(r.json()["id"], student="bad")
     watch_good = WsClient(service.ws_url, good["id"], "observer", INSTRUCTOR)
     watch_bad = WsClient(service.ws_url, bad["id"], "student", bad["student_token"])
-    st = watch_bad.recv_until("state", timeout=10, status="ended")
-    assert st["status"] == "ended"
-    err = watch_bad.recv_until("error")
-    assert err["code"] == "unavailable" and "solver_error" in err["message"]
+    # the student sees the end (state ended + error, or a refusal if it came too late), then
+    # the gateway closes the stream
+    seen = []
+    with pytest.raises(ConnectionClosed):
+        for _ in range(1000):
+            seen.append(watch_bad.recv(timeout=10))
+    errors = [m for m in seen if m.type == "error"]
+    assert errors and errors[-1]["code"] == "unavailable"
+    assert "solver_error" in errors[-1]["message"]
     row = wait_for(lambda: (lambda j: j if j["status"] == "ended" else None)(
         service.http.get(f"/api/sessions/{bad['id']}", headers=service.admin).json()), 10,
         what="bad session ended")

@@ -169,3 +169,11 @@ def test_slow_client_gets_frames_dropped_not_queued(service):
     assert slow.decoder.has_key
     fast.close()
     slow.close()
+
+
+def test_per_message_deflate_is_off(service):
+    """Frames are compressed already; the server must not negotiate permessage-deflate."""
+    from websockets.sync.client import connect
+    s = service.create_session(student="A")
+    with connect(f"{service.ws_url}/ws/sessions/{s['id']}", compression="deflate") as ws:
+        assert "permessage-deflate" not in (ws.response.headers.get("Sec-WebSocket-Extensions") or "")

@@ -68,6 +68,7 @@ class Gateway:
         self.store.end_session(sid, reason, message, results, final_frame)
         self.hub.broadcast(sid, wire.state(session=sid, status="ended"))
         self.hub.broadcast(sid, wire.error("unavailable", f"session ended: {reason} {message}"))
+        self.hub.end(sid)
         self.hub.forget(sid)
         self.bus.forget_session(sid)
         self.metrics.pop(sid, None)

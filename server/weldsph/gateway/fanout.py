@@ -31,6 +31,7 @@ class Client:
         self.sent_bytes = 0
         self.dropped = 0
         self.connected_at = time.monotonic()
+        self.ending = False            # the session ended: close after the queued messages
 
     def offer(self, data: bytes, key: bool, frame_no: int, base: int | None = None) -> bool:
         """Queue a frame; returns True when the client now needs a key frame it has not got."""
@@ -69,6 +70,10 @@ class Client:
             self.wake.clear()
             while self.ctrl:
                 await ws.send_bytes(self.ctrl.popleft())
+            if self.ending:
+                self.frames.clear()
+                await ws.close(1000, "session ended")
+                return
             while self.frames:
                 data, _, _ = self.frames.popleft()
                 await ws.send_bytes(data)
@@ -139,6 +144,12 @@ class Hub:
         for client in self.clients.get(session_id, ()):
             if client.needs_key:
                 client.offer(data, True, frame_no)
+
+    def end(self, session_id: str) -> None:
+        """Close every client of a session once its last messages are sent."""
+        for client in self.clients.get(session_id, ()):
+            client.ending = True
+            client.wake.set()
 
     def forget(self, session_id: str) -> None:
         self.last_key.pop(session_id, None)
