@@ -232,3 +232,28 @@ def test_corrupt_frames_never_crash_and_leave_the_table():
             dec.apply(bytes(b))
         except ProtocolError:
             assert all(np.array_equal(before[k], v) for k, v in dec.quantized.items())
+
+
+def test_concurrent_encoders_in_threads():
+    """Session threads encode at the same time (zstd objects are not thread-safe: one per thread)."""
+    import threading
+    scene = WeldScene(20_000)
+    frames = [scene.frame(k) for k in range(8)]
+    results, errors = {}, []
+
+    def run(tid):
+        try:
+            enc, dec = SnapshotEncoder(BOX_LO, BOX_HI), SnapshotDecoder()
+            for k, (ids, pos, temp, phase, mat, t) in enumerate(frames * 3):
+                snap = dec.apply(enc.encode(ids, pos, temp, phase, mat, t, k))
+            results[tid] = snap.ids.size
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(6)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert not errors, errors
+    assert len(set(results.values())) == 1 and len(results) == 6

@@ -1,6 +1,7 @@
 """The general-purpose compressors of the snapshot body: zstd (default), deflate (zlib), raw."""
 from __future__ import annotations
 
+import threading
 import zlib
 
 import zstandard
@@ -10,18 +11,34 @@ from .errors import ProtocolError
 CODECS = ("zstd", "deflate", "raw")
 DEFAULT_LEVELS = {"zstd": 3, "deflate": 6, "raw": 0}
 
-_zstd_compressors: dict[int, zstandard.ZstdCompressor] = {}
-_zstd_decompressor = zstandard.ZstdDecompressor()
+# zstd (de)compressor objects are not thread-safe (concurrent use corrupts memory), and session
+# threads encode concurrently: each thread keeps its own, created on first use.
+_local = threading.local()
+
+
+def _zstd_compressor(level: int) -> zstandard.ZstdCompressor:
+    cache = getattr(_local, "compressors", None)
+    if cache is None:
+        cache = _local.compressors = {}
+    c = cache.get(level)
+    if c is None:
+        c = cache[level] = zstandard.ZstdCompressor(level=level, write_content_size=True)
+    return c
+
+
+def _zstd_decompressor() -> zstandard.ZstdDecompressor:
+    d = getattr(_local, "decompressor", None)
+    if d is None:
+        d = _local.decompressor = zstandard.ZstdDecompressor()
+    return d
 
 
 def compress(data: bytes, codec: str, level: int | None = None) -> bytes:
+    """Compress a snapshot body; safe to call from several threads at once."""
     if level is None:
         level = DEFAULT_LEVELS[codec]
     if codec == "zstd":
-        c = _zstd_compressors.get(level)
-        if c is None:
-            c = _zstd_compressors[level] = zstandard.ZstdCompressor(level=level, write_content_size=True)
-        return c.compress(data)
+        return _zstd_compressor(level).compress(data)
     if codec == "deflate":
         return zlib.compress(data, level)
     if codec == "raw":
@@ -38,7 +55,7 @@ def decompress(data: bytes, codec: str, raw_size: int) -> bytes:
                 raise ProtocolError("bad_snapshot", "zstd frame without a content size (the protocol requires one)")
             if declared != raw_size:
                 raise ProtocolError("bad_snapshot", f"zstd frame declares {declared} bytes, header says {raw_size}")
-            out = _zstd_decompressor.decompress(data, max_output_size=raw_size)
+            out = _zstd_decompressor().decompress(data, max_output_size=raw_size)
         elif codec == "deflate":
             d = zlib.decompressobj()
             out = d.decompress(data, raw_size + 1)
