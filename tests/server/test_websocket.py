@@ -177,3 +177,19 @@ def test_per_message_deflate_is_off(service):
     s = service.create_session(student="A")
     with connect(f"{service.ws_url}/ws/sessions/{s['id']}", compression="deflate") as ws:
         assert "permessage-deflate" not in (ws.response.headers.get("Sec-WebSocket-Extensions") or "")
+
+
+def test_a_flood_is_rate_limited_and_bounded(service):
+    s = service.create_session(student="A")
+    c = WsClient(service.ws_url, s["id"], "student", s["student_token"])
+    _welcome(c)
+    for i in range(2000):                 # far above any real pose rate
+        c.pose((0.1, 0.1, 0.1 + i * 1e-6))
+    err = c.recv_until("error")
+    assert err["code"] == "rate_limited"
+    sess = service.worker.sessions[s["id"]]
+    wait_for(lambda: sess.torch.accepted > 0, 5, what="poses")
+    assert len(sess._torch_in) <= 64 and sess.torch.accepted < 1000
+    c.send({"t": "ping", "seq": 3, "t_client": 0.0})
+    assert c.recv_until("pong")["seq"] == 3
+    c.close()

@@ -72,6 +72,7 @@ class Gateway:
         self.hub.forget(sid)
         self.bus.forget_session(sid)
         self.metrics.pop(sid, None)
+        self._saved.pop(sid, None)
 
     # ------------------------------------------------------------------ reconciliation
     async def reconcile(self, min_age_s: float = 10.0) -> None:

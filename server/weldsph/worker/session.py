@@ -55,7 +55,8 @@ class Session(threading.Thread):
         self.key_interval = key_frame_interval_s
         self.commands: queue.SimpleQueue[Command] = queue.SimpleQueue()
         self.torch = TorchTrack(delay=torch_delay_s)
-        self._torch_in: queue.SimpleQueue[TorchPose] = queue.SimpleQueue()
+        # poses between two ticks: bounded (a flood keeps only the newest; latest wins anyway)
+        self._torch_in: collections.deque[TorchPose] = collections.deque(maxlen=64)
         self._halt = threading.Event()
         self.running = True
         self.state = "starting"
@@ -76,7 +77,7 @@ class Session(threading.Thread):
 
     # ----------------------------------------------------------------------------- inputs
     def push_torch(self, pose: TorchPose) -> None:
-        self._torch_in.put(pose)
+        self._torch_in.append(pose)
 
     def command(self, action: str, args: dict, done) -> None:
         self.commands.put(Command(action, args, done))
@@ -138,6 +139,7 @@ class Session(threading.Thread):
             "rtf": rtf if self.state == "running" else 0.0, "step_ms": step_ms,
             "steps_per_s": sps, "steps": self.steps, "dt": self.adapter.dt,
             "particles": self.adapter.count, "pool_size": self.adapter.pool_size(),
+            "max_temperature": self.adapter.max_temperature(),
             "torch_latency_ms": self.torch.latency_ms(),
             "torch_forwarded": self.adapter.forwards_torch,
             "snapshot_hz": fps, "frame": self.frame_no, "params": dict(self.adapter.params),
@@ -178,7 +180,7 @@ class Session(threading.Thread):
             elif a == "params":
                 self.adapter.set_process(cmd.args.get("params", {}))
             elif a == "torch":
-                self._torch_in.put(TorchPose.from_message(cmd.args, time.time()))
+                self._torch_in.append(TorchPose.from_message(cmd.args, time.time()))
             elif a == "metrics":
                 pass
             else:
@@ -216,11 +218,8 @@ class Session(threading.Thread):
                     self.on_end(self)
 
     def _drain_inputs(self) -> None:
-        while True:
-            try:
-                self.torch.push(self._torch_in.get_nowait())
-            except queue.Empty:
-                break
+        while self._torch_in:
+            self.torch.push(self._torch_in.popleft())
         while True:
             try:
                 self._run_command(self.commands.get_nowait())

@@ -219,6 +219,11 @@ class SolverAdapter:
         phase = self._field("phase")
         return int(np.count_nonzero(np.asarray(phase) > 0))
 
+    def max_temperature(self) -> float | None:
+        """Hottest particle, K, where the solver has a temperature field."""
+        t = self._field("temperature")
+        return float(np.max(t)) if t is not None and len(t) else None
+
     def timings(self) -> dict:
         try:
             return dict(self.sim.timings())

@@ -27,6 +27,37 @@ HELLO_TIMEOUT_S = 5.0
 CLOSE_UNAUTHORIZED = 4401
 CLOSE_FORBIDDEN = 4403
 CLOSE_NOT_FOUND = 4404
+# messages per second a client may send, by type (bucket size = one second's worth)
+RATES = {"pose": 240.0, "control": 20.0}
+OTHER_RATE = 50.0
+
+
+class RateLimit:
+    """Token buckets per message type; one rate_limited error per second at most."""
+
+    def __init__(self):
+        self.tokens: dict[str, float] = {}
+        self.stamp = time.monotonic()
+        self.last_warning = 0.0
+
+    def allow(self, t: str) -> bool:
+        now = time.monotonic()
+        dt, self.stamp = now - self.stamp, now
+        for key in self.tokens:
+            self.tokens[key] = min(RATES.get(key, OTHER_RATE),
+                                   self.tokens[key] + dt * RATES.get(key, OTHER_RATE))
+        have = self.tokens.setdefault(t, RATES.get(t, OTHER_RATE))
+        if have >= 1.0:
+            self.tokens[t] = have - 1.0
+            return True
+        return False
+
+    def warn(self) -> bool:
+        now = time.monotonic()
+        if now - self.last_warning >= 1.0:
+            self.last_warning = now
+            return True
+        return False
 
 
 async def _refuse(ws: WebSocket, code: str, message: str, close_code: int) -> None:
@@ -107,6 +138,7 @@ async def session_stream(ws: WebSocket, session_id: str):
     client = Client(session_id, role, limit=gw.settings.client_queue_frames)
     gw.hub.add(client)
     pump = asyncio.create_task(client.pump(ws))
+    limit = RateLimit()
     try:
         while not pump.done():
             recv = asyncio.create_task(_receive(ws))
@@ -114,7 +146,7 @@ async def session_stream(ws: WebSocket, session_id: str):
             if recv not in done:
                 recv.cancel()
                 break
-            await _handle(gw, client, session_id, role, recv.result())
+            await _handle(gw, client, session_id, role, recv.result(), limit)
     except WebSocketDisconnect:
         pass
     except Exception as exc:
@@ -128,7 +160,8 @@ async def session_stream(ws: WebSocket, session_id: str):
             pass
 
 
-async def _handle(gw: Gateway, client: Client, sid: str, role: str, data) -> None:
+async def _handle(gw: Gateway, client: Client, sid: str, role: str, data,
+                  limit: RateLimit) -> None:
     if not isinstance(data, (bytes, bytearray)):
         client.send_ctrl(wire.error("malformed", "messages are binary msgpack, not text"))
         return
@@ -139,6 +172,11 @@ async def _handle(gw: Gateway, client: Client, sid: str, role: str, data) -> Non
         return
     t = msg.type
     seq = msg.get("seq")
+    if not limit.allow(t):
+        if limit.warn():
+            client.send_ctrl(wire.error("rate_limited", f"more than {RATES.get(t, OTHER_RATE):.0f} "
+                                        f"{t} messages per second; dropping", ref_t=t))
+        return
     if t == "ping":
         client.send_ctrl(wire.pong(msg["seq"], msg["t_client"]))
     elif t == "hello":
