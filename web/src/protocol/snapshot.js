@@ -170,8 +170,16 @@ export class SnapshotDecoder {
   }
 
   _dequantAll(t, from = 0) {
-    const lo = this.boxLo, step = this._steps();
-    for (let i = from; i < t.n; i++) this._dequantRow(t, i, lo, step);
+    const [lx, ly, lz] = this.boxLo;
+    const [sx, sy, sz] = this._steps();
+    const q = t.q, P = t.positions, tq = t.tq, T = t.temperature;
+    for (let i = from, n = t.n; i < n; i++) {
+      const k = 3 * i;
+      P[k] = lx + q[k] * sx;
+      P[k + 1] = ly + q[k + 1] * sy;
+      P[k + 2] = lz + q[k + 2] * sz;
+      T[i] = tq[i] * TSTEP32;
+    }
   }
 
   _applyDelta(buf, msg) {
