@@ -18,7 +18,13 @@ export function installTestHook(app) {
     },
     setTorch: (pose) => { view.setTorch(pose); },
     aimMouse: (ndcX, ndcY) => app.mouse?.aimAt(ndcX, ndcY),
-    setOption: (k, v) => { view.options[k] = v; },
+    setOption: (k, v) => {
+      if (k === 'hideParticles') {
+        view.particles.staticScene.visible = !v;
+        view.particles.dynamicScene.visible = !v;
+        view.fluid.lastStaticKey = null;
+      } else view.options[k] = v;
+    },
     stats: () => ({
       fps: view.fps,
       snapshots: app.socket?.snapshots ?? app.fed ?? 0,

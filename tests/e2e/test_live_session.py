@@ -1,0 +1,86 @@
+"""The student page against the real gateway and worker on loopback (CPU backend, tiny scene):
+it loads, receives frames, the mouse torch and the arc reach the worker, the metal is on
+screen, process parameters go through, and the connection survives a drop."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from conftest import open_student, pixels, stats, wait_for
+
+HIDE_HUD = "#hud { display: none !important; }"
+
+
+def test_student_page_live(page, live_service, artifacts):
+    svc = live_service
+    s = svc.create_session(student="Ada")
+    open_student(page, svc.url, f"session={s['id']}&token={s['student_token']}")
+    wait_for(lambda: stats(page)["snapshots"] >= 5, 60, what="snapshots in the page")
+    assert stats(page)["connection"] == "open"
+    assert page.inner_text("#connection-banner") == "connected"
+
+    # the mouse torch over the particles, the arc on with Space
+    page.mouse.move(400, 250)
+    page.evaluate("() => __weldsph.aimMouse(0, -0.1)")
+    page.keyboard.press("Space")
+    sess = svc.worker.sessions[s["id"]]
+    wait_for(lambda: sess.torch.accepted > 30, 30, what="poses at the worker")
+    pose = sess.torch.latest
+    page_torch = stats(page)["torch"]
+    assert pose.arc is True
+    assert np.allclose(pose.tip, page_torch["tip"], atol=0.05)  # the page keeps moving it a little
+    # poses arrive at a steady ~60 Hz
+    n0, t0 = sess.torch.accepted, time.monotonic()
+    time.sleep(2.0)
+    rate = (sess.torch.accepted - n0) / (time.monotonic() - t0)
+    assert 35 < rate < 75, f"{rate:.1f} poses/s"
+
+    wait_for(lambda: stats(page)["latency"] is not None, 10, what="ping/pong latency")
+    wait_for(lambda: (stats(page)["metrics"] or {}).get("rtf") is not None, 20, what="metrics")
+
+    page.add_style_tag(content=HIDE_HUD)
+    time.sleep(1.0)
+    page.screenshot(path=str(artifacts / "live-student.png"))
+    with_metal = pixels(artifacts / "live-student.png").astype(int)
+    page.evaluate("() => __weldsph.setOption('hideParticles', true)")
+    time.sleep(1.5)
+    page.screenshot(path=str(artifacts / "live-student-no-particles.png"))
+    without = pixels(artifacts / "live-student-no-particles.png").astype(int)
+    page.evaluate("() => __weldsph.setOption('hideParticles', false)")
+    differs = (np.abs(with_metal - without).sum(-1) > 30).mean()
+    assert differs > 0.02, f"the particles change only {differs:.1%} of the screen"
+    page.add_style_tag(content="#hud { display: block !important; }")
+    page.screenshot(path=str(artifacts / "live-student-hud.png"))
+
+    # process parameters from the HUD reach the session
+    page.fill("#param-current", "180")
+    page.fill("#param-voltage", "24")
+    page.click("#apply-params")
+    wait_for(lambda: svc.http.get(f"/api/sessions/{s['id']}", headers=svc.admin).json()["params"]
+             .get("current") == 180.0, 10, what="current 180 A on the session")
+    assert not page.log.errors(), page.log.errors()
+
+
+def test_connection_survives_a_drop(page, live_service):
+    svc = live_service
+    s = svc.create_session(student="Grace")
+    open_student(page, svc.url, f"session={s['id']}&token={s['student_token']}")
+    wait_for(lambda: stats(page)["snapshots"] >= 3, 60, what="first snapshots")
+    page.evaluate("() => __weldsph.dropConnection()")
+    wait_for(lambda: "reconnecting" in page.inner_text("#connection-banner")
+             or stats(page)["reconnects"] >= 1, 10, what="the page saying it reconnects")
+    wait_for(lambda: stats(page)["reconnects"] >= 1 and stats(page)["connection"] == "open", 30,
+             what="reconnected")
+    n = stats(page)["snapshots"]
+    wait_for(lambda: stats(page)["snapshots"] > n + 3, 30, what="frames after the reconnect")
+    assert page.inner_text("#connection-banner") == "connected"
+
+
+def test_bad_token_is_final_and_said_on_screen(page, live_service):
+    svc = live_service
+    s = svc.create_session(student="Mallory")
+    open_student(page, svc.url, f"session={s['id']}&token=not-the-token")
+    wait_for(lambda: stats(page)["connection"] == "closed", 20, what="refused connection")
+    assert "token" in page.inner_text("#connection-banner")
