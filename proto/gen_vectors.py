@@ -6,6 +6,7 @@
 Deterministic: the same inputs and the same code give the same files (zstd/deflate bodies may
 differ between compressor library versions; tests compare those after decompression).
 messages.json  valid messages: value (what encode_message takes / decode_message returns) and hex
+agreement.json seeded mutations of the vectors with the Python decoder's verdict (JS must agree)
 invalid.json   bytes that must be refused, with the expected error code (and limit/direction used)
 snapshots.json snapshot streams (inputs, exact bytes, decoded table after each frame) and invalid
                snapshot cases (frames applied first, then the frame that must fail, and its code)
@@ -327,6 +328,37 @@ def snapshot_invalid(raw_stream: dict) -> list[dict]:
     return out
 
 
+def agreement_cases(valid: list[dict], invalid: list[dict], streams: list[dict], n: int = 1500) -> list[dict]:
+    """Seeded mutations (byte flips, cuts, insertions) of the vectors with the Python decoder's verdict:
+    the JS decoder must reach the same code, and the same value where the bytes are still valid."""
+    rng = np.random.default_rng(2026)
+    seeds = ([bytes.fromhex(v["hex"]) for v in valid] + [bytes.fromhex(v["hex"]) for v in invalid if not v.get("pad")]
+             + [bytes.fromhex(f["hex"]) for f in streams[0]["frames"][:3]])
+    out = []
+    for i in range(n):
+        b = bytearray(seeds[i % len(seeds)])
+        for _ in range(int(rng.integers(1, 4))):
+            if not b:
+                break
+            op, pos = int(rng.integers(0, 4)), int(rng.integers(0, len(b)))
+            if op == 0:
+                b[pos] = int(rng.integers(0, 256))
+            elif op == 1:
+                del b[pos:]
+            elif op == 2:
+                b.insert(pos, int(rng.integers(0, 256)))
+            else:
+                b[pos] ^= 1 << int(rng.integers(0, 8))
+        case = {"hex": bytes(b).hex()}
+        try:
+            case["value"] = jsonable(decode_message(bytes(b)).to_dict())
+            case["code"] = "ok"
+        except ProtocolError as e:
+            case["code"] = e.code
+        out.append(case)
+    return out
+
+
 def main() -> int:
     OUT.mkdir(parents=True, exist_ok=True)
     valid = []
@@ -340,12 +372,19 @@ def main() -> int:
     files = {
         "messages.json": {"doc": "valid messages: value <-> exact msgpack bytes", "vectors": valid},
         "invalid.json": {"doc": "bytes decode_message must refuse, with the error code", "vectors": invalid_cases()},
+        "agreement.json": {"doc": "mutated vectors: the Python decoder's code (and value when valid); the JS "
+                           "decoder must agree", "vectors": agreement_cases(valid, invalid_cases(), streams)},
         "snapshots.json": {"doc": "snapshot streams and invalid snapshot frames (see proto/README.md)",
                            "box_lo": BOX_LO, "box_hi": BOX_HI, "streams": streams,
                            "invalid": snapshot_invalid(streams[0])},
     }
     for name, content in files.items():
-        (OUT / name).write_text(json.dumps(content, indent=1, ensure_ascii=False) + "\n")
+        if name == "agreement.json":  # many small cases: one per line
+            lines = ",\n".join(json.dumps(c, ensure_ascii=False, separators=(",", ":")) for c in content["vectors"])
+            text = '{"doc": ' + json.dumps(content["doc"]) + ',\n"vectors": [\n' + lines + "\n]}"
+        else:
+            text = json.dumps(content, indent=1, ensure_ascii=False)
+        (OUT / name).write_text(text + "\n")
         print(f"wrote proto/vectors/{name}")
     return 0
 

@@ -32,6 +32,7 @@ def from_json(x):
 
 
 MESSAGES = load_vectors("messages.json")["vectors"]
+AGREEMENT = load_vectors("agreement.json")["vectors"]
 INVALID = load_vectors("invalid.json")["vectors"]
 SNAPSHOTS = load_vectors("snapshots.json")
 
@@ -69,6 +70,17 @@ def test_server_streams_allow_snapshot_sized_messages():
     with pytest.raises(ProtocolError) as err:
         decode_message(big, direction="c2s")
     assert err.value.code == "too_large"
+
+
+def test_mutated_vectors_keep_their_verdict():
+    """The cases the JS decoder is checked against: the Python verdict must stay what is stored."""
+    for case in AGREEMENT:
+        try:
+            got = decode_message(bytes.fromhex(case["hex"]))
+        except ProtocolError as e:
+            assert e.code == case["code"], case["hex"]
+        else:
+            assert case["code"] == "ok" and got.to_dict() == from_json(case["value"]), case["hex"]
 
 
 def test_float_fields_are_always_float64():

@@ -13,6 +13,7 @@ const load = (name) => JSON.parse(readFileSync(join(ROOT, 'proto', 'vectors', na
 const MESSAGES = load('messages.json').vectors;
 const INVALID = load('invalid.json').vectors;
 const SNAPSHOTS = load('snapshots.json');
+const AGREEMENT = load('agreement.json').vectors;
 
 const fromHex = (h) => Uint8Array.from((h.match(/../g) ?? []).map((x) => parseInt(x, 16)));
 const toHex = (b) => Array.from(b, (x) => x.toString(16).padStart(2, '0')).join('');
@@ -103,6 +104,20 @@ test('unknown fields are ignored on decode', () => {
   // {v:1, t:"ping", seq:9, t_client:100.25, zz:[1]} written by hand: fixmap(5)
   const extra = fromHex(value.hex.replace(/^84/, '85') + 'a27a7a9101');
   assert.deepEqual(decodeMessage(extra), fromJson(value.value));
+});
+
+test('mutated vectors: the JS decoder reaches the Python decoder\'s verdict (code, and value when valid)', () => {
+  const mismatches = [];
+  for (const c of AGREEMENT) {
+    let got, value;
+    try { value = decodeMessage(fromHex(c.hex)); got = 'ok'; } catch (err) {
+      assert.ok(err instanceof ProtocolError, `${err}`);
+      got = err.code;
+    }
+    if (got !== c.code) mismatches.push(`${c.hex}: python ${c.code}, js ${got}`);
+    else if (got === 'ok') assert.deepEqual(value, fromJson(c.value), c.hex);
+  }
+  assert.deepEqual(mismatches, []);
 });
 
 test('fuzz: random and mutated bytes only ever raise ProtocolError', () => {

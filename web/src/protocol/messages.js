@@ -189,7 +189,7 @@ export function decodeMessage(bytes, { maxBytes = null, direction = null } = {})
   if (bytes instanceof ArrayBuffer) bytes = new Uint8Array(bytes);
   if (!(bytes instanceof Uint8Array)) throw new ProtocolError('malformed', `expected bytes, got ${typeName(bytes)}`);
   if (bytes.length > maxBytes) throw new ProtocolError('too_large', `message of ${bytes.length} bytes exceeds the limit of ${maxBytes}`);
-  const obj = unpack(bytes, LIMITS.max_depth);
+  const obj = unpack(bytes, LIMITS.max_depth, maxBytes);
   if (!isMap(obj)) throw new ProtocolError('malformed', `a message is a msgpack map, not ${typeName(obj)}`);
   const { t, fields } = validate(obj, false, direction);
   return { v: VERSION, t, ...fields };

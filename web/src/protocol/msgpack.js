@@ -13,7 +13,10 @@ const HARD_DEPTH = 1024; // recursion guard; the schema's depth limit is checked
  * deeper than maxDepth). Like msgpack-python, key and depth problems are reported after the whole
  * value has been read, so a cut message is "truncated" first.
  */
-export function unpack(bytes, maxDepth) {
+export function unpack(bytes, maxDepth, maxBytes = bytes.byteLength) {
+  // msgpack-python's limits from max_buffer_size: a declared array length above it, or a map
+  // length above half of it, cannot fit and is reported as truncated (as the Python side does)
+  const maxLen = Math.max(maxBytes, 16);
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const end = bytes.byteLength;
   let pos = 0;
@@ -41,18 +44,21 @@ export function unpack(bytes, maxDepth) {
     throw new ProtocolError('malformed', 'msgpack extension types are not used by this protocol');
   };
 
+  const tooLong = () => new ProtocolError('truncated', 'a declared length runs past the end of the message');
   function array(len, depth) {
-    need(len); // every element takes at least one byte
-    const a = new Array(len);
-    for (let i = 0; i < len; i++) a[i] = value(depth + 1);
+    if (len > maxLen) throw tooLong();
+    const a = [];
+    for (let i = 0; i < len; i++) a.push(value(depth + 1));
     return a;
   }
   function map(len, depth) {
-    need(2 * len);
+    if (len > maxLen / 2) throw tooLong();
     const m = Object.create(null);
     for (let i = 0; i < len; i++) {
       const k = value(depth + 1);
       const v = value(depth + 1);
+      // an array or map as key fails on insertion in Python (unhashable); other non-strings after parsing
+      if (k !== null && typeof k === 'object' && !(k instanceof Uint8Array)) throw new ProtocolError('malformed', 'map key is an array or a map');
       if (typeof k !== 'string') late ??= 'map key is not a string';
       else m[k] = v;
     }
