@@ -137,3 +137,44 @@ test('layers: a rebuild held back by the rate limit happens on poll() once due',
   assert.equal(L.staticIndices.length, 10);
   assert.equal(L.poll(f, 0.9), false, 'nothing pending');
 });
+
+test('layers: with the decoder\'s changed rows only those rows are examined', () => {
+  const L = new ParticleLayers({ quietSnapshots: 2, minRebuildInterval: 0 });
+  const f = plate(10);
+  for (let k = 0; k < 4; k++) L.update(f, k);
+  assert.equal(L.staticIndices.length, 10);
+  const v = L.staticVersion;
+  const g = plate(10);
+  g.positions[3 * 6] += 0.001; // row 6 moved, but the decoder reports only row 2 as changed
+  L.update(g, 5, Uint32Array.of(2));
+  assert.equal(L.staticVersion, v, 'rows outside `changed` are not looked at');
+  L.update(g, 6, Uint32Array.of(6));
+  assert.ok(L.staticVersion > v && !Array.from(L.staticIndices).includes(6));
+});
+
+test('layers: appended particles (filler) keep the static cache of the others', () => {
+  const L = new ParticleLayers({ quietSnapshots: 2, minRebuildInterval: 0 });
+  for (let k = 0; k < 4; k++) L.update(plate(10), k);
+  assert.equal(L.staticIndices.length, 10);
+  L.update(plate(12), 5, Uint32Array.of(10, 11));
+  assert.equal(L.count, 12);
+  assert.equal(L.staticIndices.length, 10, 'old rows stay static');
+  assert.deepEqual(Array.from(L.dynamicIndices), [10, 11]);
+  for (let k = 6; k < 9; k++) L.update(plate(12), k, new Uint32Array(0));
+  assert.equal(L.staticIndices.length, 12, 'new rows become static once quiet');
+});
+
+test('interpolator: appended ids interpolate the old rows and reuse buffers', () => {
+  const it = new SnapshotInterpolator({ delayIntervals: 1.0, maxFrames: 2 });
+  it.meanInterval = 0.1;
+  it.push(frame(0, [1, 2], [0, 1]), 0);
+  it.push(frame(0.1, [1, 2, 3], [1, 2, 5]), 0.1);
+  const s = it.sample(0.15);
+  assert.ok(Math.abs(s.positions[0] - 0.5) < 1e-6 && Math.abs(s.positions[3] - 1.5) < 1e-6);
+  assert.equal(s.positions[6], 5);
+  it.push(frame(0.2, [1, 2, 3], [2, 3, 6]), 0.2);
+  const oldBuffer = it.frames[0].positions.buffer; // same size as the next frame
+  it.push(frame(0.3, [1, 2, 3], [3, 4, 7]), 0.3);
+  assert.equal(it.frames[1].positions.buffer, oldBuffer, 'the evicted frame\'s buffer is reused');
+  assert.equal(it.frames[0].positions[0], 2, 'and the kept frame is intact');
+});

@@ -4,18 +4,25 @@
 // plays smoothly). Particles are matched by id, so filler particles appearing between two
 // snapshots do not scramble the others; new particles appear where they first were seen.
 
-/** Copies one decoded snapshot (the decoder reuses its arrays) into an owned frame. */
-export function ownedFrame(frame, receivedAt) {
+/**
+ * Copies one decoded snapshot (the decoder reuses its arrays) into an owned frame, reusing the
+ * buffers of `recycled` (a frame that left the window) when they are large enough.
+ */
+export function ownedFrame(frame, receivedAt, recycled = null) {
   const n = frame.count ?? frame.temperature.length;
-  return {
-    receivedAt,
-    t: frame.t ?? frame.time ?? 0,
-    count: n,
-    ids: frame.ids ? Uint32Array.from(frame.ids.subarray(0, n)) : null,
-    positions: Float32Array.from(frame.positions.subarray(0, 3 * n)),
-    temperature: Float32Array.from(frame.temperature.subarray(0, n)),
-    phase: frame.phase ? Uint8Array.from(frame.phase.subarray(0, n)) : new Uint8Array(n),
+  const buf = (old, Type, len) => (old && old.buffer.byteLength >= len * Type.BYTES_PER_ELEMENT ? new Type(old.buffer, 0, len) : new Type(len));
+  const r = recycled?.store;
+  const store = {
+    ids: frame.ids ? buf(r?.ids, Uint32Array, n) : null,
+    positions: buf(r?.positions, Float32Array, 3 * n),
+    temperature: buf(r?.temperature, Float32Array, n),
+    phase: buf(r?.phase, Uint8Array, n),
   };
+  if (store.ids) store.ids.set(frame.ids.subarray(0, n));
+  store.positions.set(frame.positions.subarray(0, 3 * n));
+  store.temperature.set(frame.temperature.subarray(0, n));
+  if (frame.phase) store.phase.set(frame.phase.subarray(0, n)); else store.phase.fill(0);
+  return { receivedAt, t: frame.t ?? frame.time ?? 0, count: n, ...store, store };
 }
 
 /** For each particle of b, its index in a (or -1); null when both carry identical id lists. */
@@ -24,10 +31,15 @@ export function matchByIds(a, b) {
     if (a.count !== b.count) throw new Error('frames without ids must keep the particle count');
     return null;
   }
-  if (a.count === b.count) {
+  if (b.count >= a.count) {
     let same = true;
     for (let i = 0; i < a.count; i++) if (a.ids[i] !== b.ids[i]) { same = false; break; }
-    if (same) return null;
+    if (same && a.count === b.count) return null;
+    if (same) { // particles appended (filler wire): the old ones keep their rows
+      const map = new Int32Array(b.count).fill(-1);
+      for (let i = 0; i < a.count; i++) map[i] = i;
+      return map;
+    }
   }
   const where = new Map();
   for (let i = 0; i < a.count; i++) where.set(a.ids[i], i);
@@ -49,7 +61,8 @@ export class SnapshotInterpolator {
   /** Adds a decoded snapshot received at local time `now` (seconds). A key frame after a gap
    *  (reconnect) is pushed the same way; the first frame after reset() snaps. */
   push(frame, now) {
-    const f = ownedFrame(frame, now);
+    const recycled = this.frames.length >= this.maxFrames ? this.frames[0] : null;
+    const f = ownedFrame(frame, now, recycled);
     const last = this.frames[this.frames.length - 1];
     if (last) {
       const dt = now - last.receivedAt;

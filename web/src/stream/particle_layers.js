@@ -1,8 +1,11 @@
 // Which particles must be re-splatted every frame and which can live in a cached depth layer.
-// "Static": solid, cool (below hotK), and not moved for `quietSnapshots` snapshots. The static
-// layer is rebuilt at a limited rate, except when a static particle moves: then at once, so no
-// stale copy is ever drawn away from the real one. Heat arrives before melting, so particles
-// leave the static layer (by temperature) well before they start to move.
+// Static: solid, cooler than hotK, and not moved for `quietSnapshots` snapshots. The static
+// layer is rebuilt at a limited rate (minRebuildInterval), except when a static particle moves:
+// then at once, so no stale copy is drawn away from the real one. Heat arrives before melting,
+// so particles leave the static layer (by temperature) well before they start to move.
+//
+// Per snapshot the work is O(changed rows) when the decoder says which rows changed in place
+// (a delta frame: snap.changed), O(N) only for key frames and for the (rate-limited) rebuilds.
 
 export const PHASE_SOLID = 0;
 
@@ -10,7 +13,8 @@ export class ParticleLayers {
   constructor({ quietSnapshots = 15, moveEpsM = 5e-5, hotK = 1000, tempEpsK = 20, minRebuildInterval = 0.25 } = {}) {
     Object.assign(this, { quietSnapshots, moveEpsM, hotK, tempEpsK, minRebuildInterval });
     this.count = 0;
-    this.quiet = new Uint16Array(0); // consecutive quiet snapshots per particle (by slot)
+    this.snapshot = 0; // snapshots seen
+    this.lastMoved = new Int32Array(0); // snapshot number of each row's last move
     this.isStatic = new Uint8Array(0);
     this.lastPos = new Float32Array(0);
     this.splatTemp = new Float32Array(0); // temperature when the static layer was last splatted
@@ -19,33 +23,56 @@ export class ParticleLayers {
     this.staticVersion = 0; // bumps whenever the static layer's content must be re-splatted
     this.lastRebuild = -Infinity;
     this.pendingRebuild = true;
+    this.nextPromotion = Infinity; // snapshot at which a dynamic particle may become static
   }
 
-  /** Feeds one snapshot (owned frame, particles in slot order). `now` in seconds. */
-  update(frame, now) {
+  hot(frame, i) {
+    return frame.phase[i] !== PHASE_SOLID || frame.temperature[i] >= this.hotK;
+  }
+
+  /**
+   * Feeds one snapshot (particles in row order). `changed`: rows changed in place since the
+   * previous snapshot (rows appended at the end included), or null/undefined when any row may
+   * have changed or moved (key frame): then every row is examined.
+   */
+  update(frame, now, changed = null) {
     const n = frame.count;
-    if (n !== this.count) this.resize(n, frame);
-    const P = frame.positions, T = frame.temperature, ph = frame.phase;
-    let urgent = false;
-    let tempDrift = false;
-    for (let i = 0; i < n; i++) {
-      const dx = P[3 * i] - this.lastPos[3 * i], dy = P[3 * i + 1] - this.lastPos[3 * i + 1], dz = P[3 * i + 2] - this.lastPos[3 * i + 2];
-      const moved = dx * dx + dy * dy + dz * dz > this.moveEpsM * this.moveEpsM;
-      if (moved) { this.lastPos[3 * i] = P[3 * i]; this.lastPos[3 * i + 1] = P[3 * i + 1]; this.lastPos[3 * i + 2] = P[3 * i + 2]; }
-      const active = moved || ph[i] !== PHASE_SOLID || T[i] >= this.hotK;
-      this.quiet[i] = active ? 0 : Math.min(this.quiet[i] + 1, 65535);
-      const wantStatic = this.quiet[i] >= this.quietSnapshots;
-      if (this.isStatic[i]) {
-        if (moved) urgent = true;
-        if (!wantStatic) this.pendingRebuild = true;
-        else if (Math.abs(T[i] - this.splatTemp[i]) > this.tempEpsK) tempDrift = true;
-      } else if (wantStatic) this.pendingRebuild = true;
+    this.snapshot++;
+    if (!changed || n < this.count) {
+      if (n !== this.count) this.resize(n, frame, false);
+      this.examine(frame, null);
+    } else {
+      if (n > this.count) this.resize(n, frame, true);
+      this.examine(frame, changed);
     }
-    if (tempDrift) this.pendingRebuild = true;
-    if (urgent || (this.pendingRebuild && now - this.lastRebuild >= this.minRebuildInterval)) this.rebuild(frame, now);
+    if (this.snapshot >= this.nextPromotion) this.pendingRebuild = true;
+    if (this.urgent || (this.pendingRebuild && now - this.lastRebuild >= this.minRebuildInterval)) this.rebuild(frame, now);
   }
 
-  /** A rebuild deferred by the rate limit happens here once it is due (called every display frame). */
+  examine(frame, rows) {
+    const P = frame.positions, T = frame.temperature;
+    const eps2 = this.moveEpsM * this.moveEpsM;
+    const m = rows ? rows.length : frame.count;
+    this.urgent = false;
+    for (let k = 0; k < m; k++) {
+      const i = rows ? rows[k] : k;
+      const dx = P[3 * i] - this.lastPos[3 * i], dy = P[3 * i + 1] - this.lastPos[3 * i + 1], dz = P[3 * i + 2] - this.lastPos[3 * i + 2];
+      const moved = dx * dx + dy * dy + dz * dz > eps2;
+      if (moved) {
+        this.lastPos[3 * i] = P[3 * i]; this.lastPos[3 * i + 1] = P[3 * i + 1]; this.lastPos[3 * i + 2] = P[3 * i + 2];
+        this.lastMoved[i] = this.snapshot;
+      }
+      const hot = this.hot(frame, i);
+      if (this.isStatic[i]) {
+        if (moved) this.urgent = true;
+        else if (hot || Math.abs(T[i] - this.splatTemp[i]) > this.tempEpsK) this.pendingRebuild = true;
+      } else if (!hot) {
+        this.nextPromotion = Math.min(this.nextPromotion, this.lastMoved[i] + this.quietSnapshots);
+      }
+    }
+  }
+
+  /** Poll once per display frame: a rebuild held back by the rate limit happens when due. */
   poll(frame, now) {
     if (this.pendingRebuild && frame && frame.count === this.count && now - this.lastRebuild >= this.minRebuildInterval) {
       this.rebuild(frame, now);
@@ -54,24 +81,34 @@ export class ParticleLayers {
     return false;
   }
 
-  resize(n, frame) {
-    // a changed particle count (filler added, or a new key frame): start over, all dynamic
+  resize(n, frame, keep) {
+    const old = keep ? this.count : 0;
+    const grow = (A, k) => { const B = new A.constructor(k * n); if (old) B.set(A.subarray(0, k * old)); return B; };
+    this.lastMoved = grow(this.lastMoved, 1);
+    this.isStatic = grow(this.isStatic, 1);
+    this.splatTemp = grow(this.splatTemp, 1);
+    this.lastPos = grow(this.lastPos, 3);
+    this.lastPos.set(frame.positions.subarray(3 * old, 3 * n), 3 * old);
+    // new rows count as just moved: they are dynamic until they have been quiet long enough
+    this.lastMoved.fill(this.snapshot, old, n);
+    this.nextPromotion = Math.min(this.nextPromotion, this.snapshot + this.quietSnapshots);
     this.count = n;
-    this.quiet = new Uint16Array(n);
-    this.isStatic = new Uint8Array(n);
-    this.lastPos = Float32Array.from(frame.positions.subarray(0, 3 * n));
-    this.splatTemp = new Float32Array(n);
     this.pendingRebuild = true;
   }
 
   rebuild(frame, now) {
     const n = this.count;
     let ns = 0;
+    let next = Infinity;
     for (let i = 0; i < n; i++) {
-      const s = this.quiet[i] >= this.quietSnapshots ? 1 : 0;
+      const hot = this.hot(frame, i);
+      const due = this.lastMoved[i] + this.quietSnapshots;
+      const s = !hot && this.snapshot >= due ? 1 : 0;
+      if (!s && !hot && due < next) next = due;
       this.isStatic[i] = s;
       ns += s;
     }
+    this.nextPromotion = next;
     this.staticIndices = new Uint32Array(ns);
     this.dynamicIndices = new Uint32Array(n - ns);
     let a = 0, b = 0;
@@ -82,5 +119,6 @@ export class ParticleLayers {
     this.staticVersion++;
     this.lastRebuild = now;
     this.pendingRebuild = false;
+    this.urgent = false;
   }
 }

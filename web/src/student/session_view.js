@@ -97,7 +97,7 @@ export class SessionView {
       ids: snap.ids, positions: snap.positions, temperature: snap.temperature, phase: snap.phase,
     }, now);
     if (!this.spacingKnown) this.estimateSpacing(f);
-    this.layers.update(f, now);
+    this.layers.update(f, now, snap.changed);
     this.particles.updateStatic(f, this.layers);
     this.surfaceDirty = true;
     return f;
