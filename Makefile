@@ -15,7 +15,7 @@ SYSTEM_NVCC := $(shell command -v nvcc 2>/dev/null)
 PYPI_NVCC    = $(firstword $(wildcard $(CUDA_TOP)/bin/nvcc))
 NVCC         = $(if $(SYSTEM_NVCC),$(SYSTEM_NVCC),$(PYPI_NVCC))
 
-.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench validate clean help
+.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench validate clean help browser
 
 all: build
 
@@ -56,8 +56,14 @@ endef
 run: build
 	$(PY) -m weldsph run
 
-test: build-cuda
+test: build-cuda browser
 	$(MAKE) --no-print-directory test-py test-js
+
+# Debian's chromium for the browser tests (tests/e2e): Playwright drives it, nothing is downloaded.
+browser:
+	@command -v chromium >/dev/null 2>&1 || { echo "installing chromium (apt) for tests/e2e"; \
+	  apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; } || \
+	  echo "chromium could not be installed: tests/e2e will be skipped"
 
 test-py:
 	$(PY) -m pytest tests; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests"; exit 1; fi; exit $$rc
