@@ -13,7 +13,13 @@ target_link_libraries(_core PRIVATE OpenMP::OpenMP_CXX)
 target_compile_options(_core PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wno-unused-parameter>)
 
 if(WELDSPH_HAVE_CUDA)
-  find_package(CUDAToolkit REQUIRED)
+  # The static runtime, found next to nvcc (system toolkit: lib64; PyPI wheels: lib). No
+  # find_package(CUDAToolkit): it insists on a shared libcudart.so that the wheels lack.
+  get_filename_component(_nvcc_dir "${CMAKE_CUDA_COMPILER}" DIRECTORY)
+  find_library(WELDSPH_CUDART_STATIC NAMES cudart_static
+    HINTS ${CMAKE_CUDA_IMPLICIT_LINK_DIRECTORIES} "${_nvcc_dir}/../lib64" "${_nvcc_dir}/../lib"
+          "${_nvcc_dir}/../targets/x86_64-linux/lib" REQUIRED)
+  find_package(Threads REQUIRED)
   add_library(weldsph_cuda STATIC
     src/CudaBackend.cu
     src/SolverCuda.cu
@@ -27,7 +33,7 @@ if(WELDSPH_HAVE_CUDA)
     CUDA_SEPARABLE_COMPILATION OFF)
   target_compile_options(weldsph_cuda PRIVATE
     $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr -lineinfo -Xcompiler=-fvisibility=hidden>)
-  target_link_libraries(weldsph_cuda PUBLIC CUDA::cudart_static)
+  target_link_libraries(weldsph_cuda PUBLIC ${WELDSPH_CUDART_STATIC} Threads::Threads ${CMAKE_DL_LIBS} rt)
   target_link_libraries(_core PRIVATE weldsph_cuda)
   target_compile_definitions(_core PRIVATE WELDSPH_WITH_CUDA=1)
 endif()

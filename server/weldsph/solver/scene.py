@@ -320,9 +320,10 @@ class Scene:
         hi = np.array([width, thickness, depth])
         pad = layers * s
         solver = SolverSettings(method=method, spacing=s, **solver_settings)
-        domain = Domain.box(-np.full(3, pad), hi + np.array([pad, pad, depth]), "reflect", 0.0)
+        walls_hi = hi + np.array([0.0, 0.0, 0.5 * depth])   # walls rise above the water
+        domain = Domain.box(-np.full(3, pad), walls_hi + np.array([pad, pad, 0.5 * depth]), "reflect", 0.0)
         bodies = [Body.box("fluid", [0.0, 0.0, 0.0], hi.tolist(), s, name="water"),
-                  Body.box_walls([0.0, 0.0, 0.0], hi, s, layers, open_top=True, name="walls")]
+                  Body.box_walls([0.0, 0.0, 0.0], walls_hi, s, layers, open_top=True, name="walls")]
         return Scene(solver, domain, FluidMaterial(), bodies, name="hydrostatic_column")
 
 

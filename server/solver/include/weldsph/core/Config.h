@@ -41,6 +41,22 @@ struct SolverConfig {
   uint32_t capacity = 0;           // 0: number of particles given
   uint64_t max_cells = 1ull << 25; // morton key space per category, bounds the cell table memory
   bool profile = true;             // per-pass timing (CUDA events on GPU: no host syncs)
+
+  // ---- pool forces, solid phase and filler (issue 3, part B); every pass off by default ----
+  bool surface_tension = false;          // cohesion + curvature (Akinci et al. 2013)
+  float surface_tension_coefficient = 0.0f;  // gamma [N/m]: scenes without tables; the capillary step limit uses the largest
+  float adhesion = 0.0f;                 // beta of the fluid-boundary adhesion (Akinci 2013), 0 = off
+  bool marangoni = false;                // tangential force from d gamma/dT along the free surface
+  float surface_tension_slope = 0.0f;    // d gamma/dT [N/(m K)] for scenes without tables
+  bool viscosity_implicit = false;       // Weiler et al. 2018, matrix-free CG on the velocity
+  float dynamic_viscosity = 0.0f;        // mu [Pa s] for scenes without tables
+  float viscosity_tolerance = 1e-4f;     // CG: |r| / |b|
+  int viscosity_max_iterations = 200;
+  bool solid_hold = false;               // particles flagged solid hold still
+  bool rigid_clusters = false;           // solid clusters not connected to an anchor move as rigid bodies
+  float cluster_link = 1.5f;             // solid neighbours closer than cluster_link * spacing are bonded
+  int cluster_max_iterations = 10000;    // label propagation bound
+  bool filler_emission = false;          // sim.emit() appends particles into the reserved capacity
 };
 
 // Raised for every failure of a run (bad state, impossible settings, device errors).

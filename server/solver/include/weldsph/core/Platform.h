@@ -51,6 +51,9 @@ constexpr float kPi = 3.14159265358979323846f;
 
 // Particle categories, also the top part of the neighbour-sort key.
 enum ParticleKind : uint8_t { kFluid = 0, kBoundary = 1 };
-enum ParticleFlags : uint8_t { kFlagDropped = 1 };
+// Fixed: clamped to the fixture (anchors solid clusters). Solid: phase solid (set by the phase
+// pass, or given for scenes without heat). Held: solid and connected to an anchor (rigid-cluster
+// pass), or every solid particle where that pass is off: held particles do not move.
+enum ParticleFlags : uint8_t { kFlagDropped = 1, kFlagFixed = 2, kFlagSolid = 4, kFlagHeld = 8 };
 
 }  // namespace weldsph

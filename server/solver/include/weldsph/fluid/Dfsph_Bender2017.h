@@ -103,6 +103,7 @@ struct DfsphStiffnessUpdate {
   int mode;
   uint16_t min_neighbours;
   int warm;
+  float warm_factor;
 
   WELDSPH_HD SumAccum operator()(uint32_t i) const {
     const float rate = DfsphDensityRate::eval(grid, kernel, cell_start, pos, vel, i, inv_rest_density);
@@ -115,7 +116,7 @@ struct DfsphStiffnessUpdate {
     residual = fmaxf(residual, 0.0f);
     const float dt2 = dt * dt;
     if (warm) {
-      const float k = residual > 0.0f ? 0.5f * kappa[i] * dt2 : 0.0f;
+      const float k = residual > 0.0f ? warm_factor * kappa[i] * dt2 : 0.0f;
       k_step[i] = k;
       kappa[i] = k / dt2;
     } else {

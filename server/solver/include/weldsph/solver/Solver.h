@@ -3,6 +3,7 @@
 // each pass is timed and counted. Instantiated in SolverCpu.cpp and SolverCuda.cu.
 #pragma once
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <functional>
 #include <limits>
@@ -533,7 +534,7 @@ class Solver final : public SolverBase {
                                      inv_rho0, 1.0f / dt};
     DfsphStiffnessUpdate stiffness{grid_,       kernel_,       cell_start_.get(), pos_.cur(), vel_.cur(),
                                    density_.get(), alpha_.get(), nbrs_.get(),     kappa.cur(), k_step_.get(),
-                                   inv_rho0,    dt,            mode,              min_neighbours(), 1};
+                                   inv_rho0,    dt,            mode,              min_neighbours(), 1, warm_factor()};
     be_.template reduce<SumAccum>(n_fluid_, stiffness);
     be_.for_each(n_fluid_, update);
     stiffness.warm = 0;
@@ -549,6 +550,10 @@ class Solver final : public SolverBase {
     }
     return it;
   }
+
+  // Warm start with half of last step's stiffness (Bender & Koschier / SPlisHSPlasH): a full
+  // warm start overshoots and the column starts to bounce.
+  static float warm_factor() { return 0.5f; }
 
   uint16_t min_neighbours() const {
     // 60% of a full neighbourhood at rest: fewer means a free surface, where the divergence
@@ -640,9 +645,15 @@ class Solver final : public SolverBase {
     }
     dt_ = ts.dt;
     dt_limit_ = ts.limit;
-    if (remaining < dt_) {
-      dt_ = remaining;
-      dt_limit_ = "end";
+    if (std::isfinite(remaining)) {
+      // Land on the target with equal steps instead of a sliver at the end: a step far below
+      // the others would make DFSPH correct the remaining density error in almost no time.
+      const double n = std::max(1.0, std::ceil(remaining / dt_ - 0.01));
+      if (n < 1e6) {
+        const double dt = remaining / n;
+        if (dt < dt_) dt_limit_ = "end";
+        dt_ = std::min(dt, 1.01 * dt_);
+      }
     }
     if (cfg_.method == kWcsph) {
       run_pass("sort", [&] { sort(); });
