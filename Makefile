@@ -39,6 +39,8 @@ venv: $(STAMP)
 cuda-toolchain: venv
 	@if [ -z "$(SYSTEM_NVCC)" ] && [ -z "$(PYPI_NVCC)" ]; then \
 	  echo "installing the CUDA compiler from PyPI"; $(PIP) install -q $(CUDA_PIN); fi
+	@# nvcc.profile links from lib64; the PyPI wheels put libcudart_static.a and libcudadevrt.a in lib.
+	@for top in $(wildcard $(CUDA_TOP)); do [ -e $$top/lib64 ] || ln -s lib $$top/lib64; done
 
 # Builds (incrementally) and installs the package in editable mode. The CUDA backend is built
 # when a CUDA compiler is found; build-cuda requires it.
