@@ -62,6 +62,7 @@ class Settings:
     max_message_bytes: int = 64 * 1024   # largest client->gateway WebSocket message
     max_upload_bytes: int = 32 * 1024 * 1024
     client_queue_frames: int = 2         # frames buffered per WebSocket client (newest wins)
+    ws_send_buffer_bytes: int = 256 * 1024   # kernel send buffer per connection (slow clients)
     rpc_timeout_s: float = 5.0
 
     def __post_init__(self):

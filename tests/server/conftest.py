@@ -51,7 +51,7 @@ def wait_for(cond, timeout: float = 10.0, period: float = 0.05, what: str = "con
 def make_settings(tmp: Path, **kw) -> Settings:
     values = dict(port=free_port(), zenoh_port=free_port(), db_path=tmp / "weldsph.sqlite3",
                   upload_dir=tmp / "uploads", instructor_token=INSTRUCTOR, backend="cpu",
-                  worker_capacity=40)
+                  worker_capacity=40, ws_send_buffer_bytes=32 * 1024)
     values.update(kw)
     return Settings(**values)
 
@@ -66,7 +66,8 @@ class UvicornThread:
         self.settings = settings
         self.app = create_app(settings)
         self.server = uvicorn.Server(uvicorn_config(settings, app=self.app, log_level="warning"))
-        self.thread = threading.Thread(target=self.server.run, daemon=True)
+        from weldsph.gateway.server import serve
+        self.thread = threading.Thread(target=serve, args=(self.server, settings), daemon=True)
 
     def start(self):
         self.thread.start()

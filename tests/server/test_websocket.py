@@ -9,7 +9,7 @@ import pytest
 from websockets.exceptions import ConnectionClosed
 
 from conftest import INSTRUCTOR, wait_for
-from wsclient import WsClient
+from wsclient import RawWs, WsClient
 
 
 def _welcome(c: WsClient):
@@ -150,23 +150,41 @@ def test_vanishing_client_is_cleaned_up(service):
 
 
 def test_slow_client_gets_frames_dropped_not_queued(service):
-    s = service.create_session(student="A")
+    from weldsph.protocol import SnapshotDecoder, decode_message, encode_message
+    from weldsph.protocol.messages import SNAPSHOT_MAX_BYTES
+    s = service.create_session("dam-break-coarse", student="A")
     fast = WsClient(service.ws_url, s["id"], "observer", INSTRUCTOR)
-    slow = WsClient(service.ws_url, s["id"], "observer", INSTRUCTOR)
+    slow = RawWs(service.settings.port, f"/ws/sessions/{s['id']}")
+    slow.send(encode_message({"t": "hello", "role": "observer", "session": s["id"],
+                              "token": INSTRUCTOR}))
     _welcome(fast)
-    _welcome(slow)
-    slow.recv_until("snap")
-    t_end = time.monotonic() + 2.0
-    while time.monotonic() < t_end:          # the slow one reads nothing for 2 s
+    worker_session = service.worker.sessions[s["id"]]
+    published0, fast0 = worker_session.frame_no, fast.frames
+    hub = service.gw.hub
+    stalled = []
+
+    def slow_is_dropping():              # the slow one reads nothing meanwhile
         fast.recv(timeout=5)
-    group = service.gw.hub.clients[s["id"]]
-    for client in group:
-        assert len(client.frames) <= service.settings.client_queue_frames
-    assert fast.frames >= 40
-    # the slow one catches up with what is queued (bounded) and goes on decoding correctly
-    for _ in range(20):
-        slow.recv_until("snap")
-    assert slow.decoder.has_key
+        group = hub.clients[s["id"]]
+        for c in group:
+            assert len(c.frames) <= service.settings.client_queue_frames   # never more
+        stalled[:] = [c for c in group if c.dropped > 0]
+        return bool(stalled)
+    wait_for(slow_is_dropping, 30, 0.0, what="frames dropped for the non-reading client")
+    published = worker_session.frame_no - published0
+    # the fast one was not held back: it got (nearly) every frame the worker published
+    assert fast.frames - fast0 >= 0.8 * published - 2 and published > 5
+    # the slow one reads again: resynchronised by a key frame, it decodes the stream correctly
+    dec, keys = SnapshotDecoder(), 0
+    for _ in range(400):
+        msg = decode_message(slow.recv(), max_bytes=SNAPSHOT_MAX_BYTES)
+        if msg.type == "snap":
+            if dec.has_key or msg["key"]:
+                snap = dec.apply(msg)
+                keys += msg["key"]
+            if keys >= 2 and not msg["key"]:
+                break
+    assert keys >= 2 and len(snap.ids) == len(fast.last.ids)
     fast.close()
     slow.close()
 
