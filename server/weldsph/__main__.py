@@ -1,0 +1,7 @@
+"""`python -m weldsph <command>`: see weldsph.cli."""
+
+import sys
+
+from weldsph.cli import main
+
+sys.exit(main())

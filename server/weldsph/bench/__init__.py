@@ -1,0 +1,1 @@
+"""Benchmarks: `python -m weldsph.bench` (the SPH solver, `make bench`); codec: weldsph.bench.codec."""

@@ -1,0 +1,5 @@
+import sys
+
+from weldsph.bench.solver import main
+
+sys.exit(main())
