@@ -14,13 +14,16 @@ export class LeapTorch {
    * matrixWorld elements; referencePoints(): {anchorWorld, farWorld}, the two calibration marks
    * on the workpiece; onPose(pose), onStatus(text).
    */
-  constructor({ host = '127.0.0.1', port = 6437, mount = 'desktop', cameraMatrix, referencePoints, onPose, onStatus }) {
+  constructor({ host = '127.0.0.1', port = 6437, mount = 'desktop', cameraMatrix, referencePoints, onPose, onStatus, onCalibrationStep }) {
     if (!globalThis.Leap) throw new Error('leapjs is not loaded (expected /vendor/leapjs/leap-1.1.1.js)');
     this.cameraMatrix = cameraMatrix;
     this.referencePoints = referencePoints;
     this.onPose = onPose;
     this.onStatus = onStatus ?? (() => {});
-    this.mapping = new ViewSpaceMapping(loadCalibration(mount));
+    this.onCalibrationStep = onCalibrationStep ?? (() => {}); // 0, 1: show that mark; null: done
+    const saved = loadCalibration();
+    this.userCalibrated = !!saved;
+    this.mapping = new ViewSpaceMapping(saved ?? { ...DEFAULT_CALIBRATION, mount });
     this.calibration = null;
     this.pinch = new PinchTrigger();
     this.arcToggled = false;
@@ -37,6 +40,18 @@ export class LeapTorch {
     window.addEventListener('keydown', this.onKey);
     this.controller.connect();
     this.onStatus(`connecting to Leap service at ws://${host}:${port}/v6.json…`);
+  }
+
+  /**
+   * Until the user calibrates, map the resting hand (20 cm above the device) onto the workpiece
+   * centre as seen now, with a scale that fits the workpiece into about 25 cm of hand travel.
+   */
+  fitToScene(anchorWorld, workpieceSpanM) {
+    if (this.userCalibrated) return;
+    const anchorView = transformPoint(invertRigid(this.cameraMatrix()), anchorWorld);
+    this.mapping.setCalibration({
+      ...this.mapping.calibration, anchorView, metresPerMm: Math.max(workpieceSpanM, 1e-3) / 250,
+    });
   }
 
   dispose() {
@@ -76,6 +91,7 @@ export class LeapTorch {
   startCalibration() {
     this.calibration = new Calibration(this.mapping.calibration.mount);
     this.calibrationPinch = true; // ignore a pinch already held
+    this.onCalibrationStep(0);
     this.onStatus('calibration 1/2: touch the green mark on the workpiece with your index fingertip, then pinch or press C');
   }
 
@@ -87,25 +103,28 @@ export class LeapTorch {
     try {
       const result = this.calibration.capture(this.lastHand.tipMm, transformPoint(toView, target));
       if (!result) {
+        this.onCalibrationStep(1);
         this.onStatus('calibration 2/2: now touch the red mark at the far end of the workpiece, then pinch or press C');
         return;
       }
       this.mapping.setCalibration(result);
+      this.userCalibrated = true;
       saveCalibration(result);
       this.onStatus(`calibrated: ${(result.metresPerMm * 1000).toFixed(2)} mm of torch per mm of hand`);
     } catch (err) {
       this.onStatus(`calibration failed: ${err.message}; press C to start again`);
     }
     this.calibration = null;
+    this.onCalibrationStep(null);
   }
 }
 
-function loadCalibration(mount) {
+function loadCalibration() {
   try {
     const saved = JSON.parse(globalThis.localStorage?.getItem(STORAGE_KEY) ?? 'null');
     if (saved && saved.metresPerMm > 0 && saved.originMm?.length === 3 && saved.anchorView?.length === 3) return saved;
   } catch { /* no or corrupt stored calibration: defaults */ }
-  return { ...DEFAULT_CALIBRATION, mount };
+  return null;
 }
 
 function saveCalibration(c) {

@@ -54,7 +54,7 @@ async function main() {
       host: cfg.leapHost, port: cfg.leapPort, mount: cfg.mount,
       cameraMatrix: () => { view.camera.updateMatrixWorld(); return view.camera.matrixWorld.elements; },
       referencePoints: () => view.calibrationMarks(),
-      onPose, onStatus: (s) => hud.setStatus(s),
+      onPose, onStatus: (s) => hud.setStatus(s), onCalibrationStep: (k) => view.showCalibrationMark(k),
     });
     hud.setHelp('Leap: index finger = torch · pinch or Space: arc · C: calibrate · right drag: orbit');
   } else {
@@ -76,8 +76,16 @@ async function main() {
     app.socket = new SessionSocket({
       url: sessionUrl(location, cfg.session, cfg.token), session: cfg.session, token: cfg.token, role: 'student',
       handlers: {
-        onWelcome: (m) => { view.setBox(m.box_lo, m.box_hi, m.spacing); view.interpolator.reset(); },
-        onSnapshot: (snap) => view.pushSnapshot(snap),
+        onWelcome: (m) => { view.setBox(m.box_lo, m.box_hi, m.spacing); view.interpolator.reset(); app.fitLeap = true; },
+        onSnapshot: (snap) => {
+          view.pushSnapshot(snap);
+          if (app.fitLeap && app.leap) { // first frame after welcome: the workpiece is known
+            app.fitLeap = false;
+            view.camera.updateMatrixWorld();
+            const { lo, hi } = view.box;
+            app.leap.fitToScene(view.calibrationMarks().anchorWorld, Math.max(hi[0] - lo[0], hi[1] - lo[1]));
+          }
+        },
         onState: (m) => { app.state = m; hud.setParams(m.params); },
         onMetrics: (m) => { app.metrics = m; },
         onLatency: (s) => { app.latency = s; },

@@ -181,6 +181,25 @@ export class SessionView {
     return (t.length - 1) / (t[t.length - 1] - t[0]);
   }
 
+  /** Shows the calibration mark of step 0 (green, anchor) or 1 (red, far end); null hides both. */
+  showCalibrationMark(step) {
+    if (!this.marks) {
+      this.marks = [0x30ff60, 0xff3030].map((color) => {
+        const m = new THREE.Mesh(new THREE.SphereGeometry(1, 16, 12), new THREE.MeshBasicMaterial({ color }));
+        m.name = 'calibration-mark';
+        return m;
+      });
+    }
+    const { anchorWorld, farWorld } = this.calibrationMarks();
+    this.marks.forEach((m, k) => {
+      this.workshop.scene.remove(m);
+      if (step !== k) return;
+      m.position.set(...(k === 0 ? anchorWorld : farWorld));
+      m.scale.setScalar(1.5 * this.spacing);
+      this.workshop.scene.add(m);
+    });
+  }
+
   /** Reference marks for the Leap calibration: workpiece top centre and its far (+x) end. */
   calibrationMarks() {
     const { lo, hi } = this.box;
