@@ -33,12 +33,11 @@ def rss_mb(pid: int) -> float:
     return 0.0
 
 
-def child_pids(pid: int) -> list[int]:
-    try:
-        with open(f"/proc/{pid}/task/{pid}/children") as fh:
-            return [int(x) for x in fh.read().split()]
-    except OSError:
-        return []
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a process so far."""
+    with open(f"/proc/{pid}/stat") as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 async def client(url: str, sid: str, role: str, token: str, stop_at: float, stats: dict):
@@ -107,6 +106,8 @@ def test_thirty_sessions_with_student_and_observer(tmp_path):
             assert r.status_code == 201, r.text
             sessions.append(r.json())
         procs = {"gateway": gateway.pid, "worker": worker.pid}
+        cpu0 = {k: cpu_s(p) for k, p in procs.items()} | {"tests": cpu_s(os.getpid())}
+        wall0 = time.monotonic()
         stop_sampling = threading.Event()
 
         def sample():
@@ -130,6 +131,10 @@ def test_thirty_sessions_with_student_and_observer(tmp_path):
         asyncio.run(all_clients())
         stop_sampling.set()
         sampler.join(5)
+        wall = time.monotonic() - wall0
+        cores = {k: round((cpu_s(p) - cpu0[k]) / wall, 2) for k, p in procs.items()}
+        cores["tests"] = round((cpu_s(os.getpid()) - cpu0["tests"]) / wall, 2)
+        load = os.getloadavg()
         rows = http.get("/api/sessions", headers=ADMIN).json()
         http.close()
     finally:
@@ -148,6 +153,7 @@ def test_thirty_sessions_with_student_and_observer(tmp_path):
         "fps_observer_mean": statistics.mean(v["fps"] for v in stats.values() if v["role"] == "observer"),
         "bytes_per_s_per_client_mean": statistics.mean(v["bytes"] for v in stats.values()) / SECONDS,
         "rtf": {"min": min(rtf), "mean": statistics.mean(rtf), "max": max(rtf)},
+        "cpu_cores_used": cores, "load_average": load,
         "rss_mb": samples, "per_client": sorted(stats.values(), key=lambda v: (v["session"], v["role"])),
     }
     out = REPO / "test-artifacts"
@@ -157,7 +163,8 @@ def test_thirty_sessions_with_student_and_observer(tmp_path):
           f"min {report['fps']['min']:.1f} mean {report['fps']['mean']:.1f} max "
           f"{report['fps']['max']:.1f}; RTF mean {report['rtf']['mean']:.2f} "
           f"(min {report['rtf']['min']:.2f}); RSS gateway {samples[0]['gateway']}->"
-          f"{samples[-1]['gateway']} MB, worker {samples[0]['worker']}->{samples[-1]['worker']} MB")
+          f"{samples[-1]['gateway']} MB, worker {samples[0]['worker']}->{samples[-1]['worker']} MB; "
+          f"cores used {cores}, load average {load[0]:.1f}")
     errors = [e for v in stats.values() for e in v["errors"]]
     assert not errors, errors[:5]
     assert all(r["status"] in ("running", "paused") for r in live), [r["end_reason"] for r in live]
