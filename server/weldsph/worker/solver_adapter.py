@@ -16,6 +16,7 @@ import numpy as np
 
 AMBIENT_K = 293.15        # temperature reported for scenes without heat
 PHASE_SOLID, PHASE_LIQUID = 0, 2   # protocol phase codes (proto/schema.json snapshot.phase)
+TEMPERATURE_STEP_K = 0.1           # unit of the quantised temperature (protocol snapshot)
 
 
 class ScenarioError(ValueError):
@@ -141,20 +142,25 @@ class SolverAdapter:
         self._forward_process()
         return dict(self.params)
 
+    @property
+    def has_heat(self) -> bool:
+        """The scene runs the heat passes (welding): torch and arc parameters reach the solver."""
+        return bool(getattr(self.sim, "has_heat", False))
+
     def _forward_process(self) -> None:
-        setter = getattr(self.sim, "set_process", None)
-        if setter is not None:
-            setter(**self.params)
+        if self.has_heat:
+            p = self.params
+            self.sim.set_process(current=p["current"], voltage=p["voltage"],
+                                 efficiency=p["efficiency"])
 
     def apply_torch(self, pose) -> None:
         self.torch = pose
-        setter = getattr(self.sim, "set_torch", None)
-        if setter is not None:
-            setter(tip=pose.tip, axis=pose.axis, arc=bool(pose.arc))
+        if self.has_heat:
+            self.sim.set_torch(pose.tip, pose.axis, arc_on=bool(pose.arc))
 
     @property
     def forwards_torch(self) -> bool:
-        return hasattr(self.sim, "set_torch")
+        return self.has_heat
 
     # stepping ------------------------------------------------------------------------------
     def advance(self, duration: float) -> int:
@@ -197,8 +203,9 @@ class SolverAdapter:
         else:
             positions = self.sim.get("position")
         n = len(ids)
-        temperature = self._field("temperature")
-        phase = self._field("phase")
+        temperature = phase = None
+        if self.has_heat:       # quantised on the device: uint16 (0.1 K), phase codes
+            temperature, phase = self.sim.export_snapshot_fields()
         material = self._field("material")
         # A scene without heat (the fluid core) is isothermal liquid of one material.
         if temperature is None:
@@ -212,17 +219,19 @@ class SolverAdapter:
         return Frame(ids=ids, positions=positions, temperature=temperature, phase=phase,
                      material=material)
 
-    def pool_size(self, frame: Frame | None = None) -> int | None:
-        """Molten particles (phase: liquid or mushy) where the solver has a phase field."""
-        if "phase" not in self._fields():
+    def pool_size(self) -> int | None:
+        """Molten particles (mushy or liquid) of a scene with heat; None without heat."""
+        if not self.has_heat:
             return None
-        phase = self._field("phase")
+        _, phase = self.sim.export_snapshot_fields()
         return int(np.count_nonzero(np.asarray(phase) > 0))
 
     def max_temperature(self) -> float | None:
-        """Hottest particle, K, where the solver has a temperature field."""
-        t = self._field("temperature")
-        return float(np.max(t)) if t is not None and len(t) else None
+        """Hottest particle, K, of a scene with heat; None without heat."""
+        if not self.has_heat:
+            return None
+        t, _ = self.sim.export_snapshot_fields()
+        return float(np.max(t)) * TEMPERATURE_STEP_K if len(t) else None
 
     def timings(self) -> dict:
         try:
