@@ -10,11 +10,15 @@ nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
 nvcc --version | tail -1
 python3 -m venv --system-site-packages /tmp/wsvenv >/dev/null 2>&1 || true
 PY=/tmp/wsvenv/bin/python
+# Offline GPU hosts: pure-Python packages and a numpy wheel carried in .whl/py312 (see README).
+if [ -d .whl/py312/site ]; then
+  for w in .whl/py312/*.whl; do [ -e "$w" ] && $PY -m zipfile -e "$w" .whl/py312/site; done
+  export PYTHONPATH="$PWD/.whl/py312/site${PYTHONPATH:+:$PYTHONPATH}"
+fi
 $PY -c "import numpy, nanobind, scikit_build_core; print('numpy', numpy.__version__, 'nanobind', nanobind.__version__)"
-$PY -m pip install -q pytest tqdm 2>/dev/null || true
 export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-16}
 t0=$(date +%s)
-WELDSPH_CUDA=ON $PY -m pip install -q --no-build-isolation --no-deps -C build-dir=build/cuda -e server \
+WELDSPH_CUDA=ON $PY -m pip install -q --no-index --no-build-isolation --no-deps -C build-dir=build/cuda -e server \
   >"$OUT/build.log" 2>&1 || { tail -60 "$OUT/build.log"; exit 1; }
 echo "build: $(( $(date +%s) - t0 )) s"
 $PY -c "from weldsph.solver import available_backends; from weldsph import _core; print('backends', available_backends(), _core.cuda_device_name(0))"

@@ -11,7 +11,9 @@ import os
 import numpy as np
 
 from .. import _core
+from .pool import PoolMethods, apply_pool_settings
 from .scene import FACES, Scene, SceneError
+from .thermal import ThermalAPI, init_heat, setup_heat
 
 SolverError = _core.SolverError
 
@@ -63,10 +65,11 @@ def solver_config(scene: Scene) -> "_core.SolverConfig":
     c.face_mode = [_FACE_MODE[d.faces[f]["mode"]] for f in FACES]
     c.restitution = [d.faces[f]["restitution"] for f in FACES]
     c.capacity = scene.capacity
+    apply_pool_settings(c, scene)
     return c
 
 
-class Simulation:
+class Simulation(PoolMethods, ThermalAPI):
     def __init__(self, scene: Scene, backend: str = "auto", threads: int | None = None):
         if backend not in ("auto", "cpu", "cuda"):
             raise SolverError(f"unknown backend {backend!r} (expected 'auto', 'cpu' or 'cuda')")
@@ -83,10 +86,15 @@ class Simulation:
         for b in scene.bodies:
             self.body_slices[b.name] = slice(start, start + len(b))
             start += len(b)
-        nthreads = threads if threads is not None else (os.cpu_count() or 1)
+        if threads is None:
+            env = os.environ.get("WELDSPH_THREADS", "")
+            threads = int(env) if env.isdigit() and int(env) > 0 else (os.cpu_count() or 1)
+        nthreads = threads
+        thermal = setup_heat(self, scene)
         self._s = _core.create_solver(solver_config(scene), np.ascontiguousarray(pos),
                                       np.ascontiguousarray(vel), np.ascontiguousarray(kinds),
-                                      backend, nthreads)
+                                      backend, nthreads, thermal)
+        init_heat(self)
 
     # ---- stepping -----------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -183,6 +191,7 @@ class Simulation:
                  count=self.count, fluid=self.fluid_count, boundary=self.boundary_count,
                  dropped=self.dropped, time=self.time, steps=self.steps, dt=self.dt,
                  dt_limit=self.dt_limit, sound_speed=self.scene.sound_speed())
+        d.update(self._s.thermal_stats())
         return d
 
 
