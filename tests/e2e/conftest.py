@@ -91,11 +91,25 @@ class PageLog:
                 (l.startswith("error") and "favicon" not in l and "404" not in l)]
 
 
-@pytest.fixture
-def page(browser):
-    ctx = browser.new_context(viewport={"width": 800, "height": 500})
+def _page(browser, width, height):
+    ctx = browser.new_context(viewport={"width": width, "height": height})
     pg = ctx.new_page()
     pg.log = PageLog(pg)
+    return ctx, pg
+
+
+@pytest.fixture
+def page(browser):
+    """800 x 500: the size the pixel checks' screen regions are laid out for."""
+    ctx, pg = _page(browser, 800, 500)
+    yield pg
+    ctx.close()
+
+
+@pytest.fixture
+def small_page(browser):
+    """480 x 300 for flows without pixel checks: software rendering is several times faster."""
+    ctx, pg = _page(browser, 480, 300)
     yield pg
     ctx.close()
 

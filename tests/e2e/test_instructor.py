@@ -5,18 +5,14 @@ from __future__ import annotations
 
 import time
 
-from conftest import open_student, stats, wait_for
+from conftest import wait_for
 
 
 def test_instructor_sees_the_student_session(browser, live_service, artifacts):
     svc = live_service
     s = svc.create_session(student="Ada Lovelace")
-    ctx = browser.new_context(viewport={"width": 1000, "height": 560})
+    ctx = browser.new_context(viewport={"width": 800, "height": 400})
     try:
-        student = ctx.new_page()
-        open_student(student, svc.url, f"session={s['id']}&token={s['student_token']}")
-        wait_for(lambda: stats(student)["snapshots"] >= 3, 60, what="student frames")
-
         inst = ctx.new_page()
         inst.goto(f"{svc.url}/instructor.html?pixelRatio=1")
         inst.fill("#token", "wrong-token")
@@ -33,7 +29,8 @@ def test_instructor_sees_the_student_session(browser, live_service, artifacts):
                  60, what="observer frames")
         assert inst.evaluate("() => window.__weldsphInstructor.state.socket.role") == "observer"
         n_obs = inst.evaluate("() => window.__weldsphInstructor.view.interpolator.latest.count")
-        assert n_obs == stats(student)["particles"] > 0
+        m = svc.http.get(f"/api/sessions/{s['id']}", headers=svc.admin).json()["metrics"]
+        assert n_obs == (m.get("particles") or m["geometry"]["particles"]) > 0, m
         wait_for(lambda: "RTF 0" in inst.inner_text("#watch-figures") or "RTF 1" in inst.inner_text("#watch-figures"),
                  20, what="live figures of the watched session")
         # the list's figures refresh with the session's metrics

@@ -10,8 +10,8 @@ from fake_leap import FakeLeapService
 
 
 
-def test_leap_drives_the_torch(page, live_service):
-    svc = live_service
+def test_leap_drives_the_torch(small_page, live_service):
+    page, svc = small_page, live_service
     leap = FakeLeapService(_server_support().free_port()).start()
     try:
         s = svc.create_session(student="Linus")
@@ -51,8 +51,8 @@ def test_leap_drives_the_torch(page, live_service):
         leap.stop()
 
 
-def test_leap_two_point_calibration(page, live_service, artifacts):
-    svc = live_service
+def test_leap_two_point_calibration(small_page, live_service, artifacts):
+    page, svc = small_page, live_service
     leap = FakeLeapService(_server_support().free_port()).start()
     try:
         s = svc.create_session(student="Calib")

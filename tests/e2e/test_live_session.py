@@ -63,8 +63,8 @@ def test_student_page_live(page, live_service, artifacts):
     assert not page.log.errors(), page.log.errors()
 
 
-def test_connection_survives_a_drop(page, live_service):
-    svc = live_service
+def test_connection_survives_a_drop(small_page, live_service):
+    page, svc = small_page, live_service
     s = svc.create_session(student="Grace")
     open_student(page, svc.url, f"session={s['id']}&token={s['student_token']}")
     wait_for(lambda: stats(page)["snapshots"] >= 3, 60, what="first snapshots")
@@ -78,8 +78,8 @@ def test_connection_survives_a_drop(page, live_service):
     assert page.inner_text("#connection-banner") == "connected"
 
 
-def test_bad_token_is_final_and_said_on_screen(page, live_service):
-    svc = live_service
+def test_bad_token_is_final_and_said_on_screen(small_page, live_service):
+    page, svc = small_page, live_service
     s = svc.create_session(student="Mallory")
     open_student(page, svc.url, f"session={s['id']}&token=not-the-token")
     wait_for(lambda: stats(page)["connection"] == "closed", 20, what="refused connection")

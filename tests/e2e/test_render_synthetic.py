@@ -82,7 +82,8 @@ def test_temperature_map_and_raw_particles(page, static_site, artifacts):
     page.screenshot(path=str(artifacts / "synthetic-hud-legend.png"))
 
 
-def test_static_particles_are_cached(page, static_site):
+def test_static_particles_are_cached(small_page, static_site):
+    page = small_page
     open_student(page, static_site.url)
     f = feed_plate(page, frames=20)
     s = stats(page)
@@ -94,14 +95,15 @@ def test_static_particles_are_cached(page, static_site):
     splats = stats(page)["staticSplats"]
     time.sleep(1.5)
     assert stats(page)["staticSplats"] == splats, "static layer re-splatted without a change"
-    page.mouse.move(400, 250)
+    page.mouse.move(240, 150)
     page.mouse.down(button="right")
-    page.mouse.move(460, 250, steps=5)
+    page.mouse.move(300, 150, steps=3)
     page.mouse.up(button="right")
     wait_for(lambda: stats(page)["staticSplats"] > splats, 10, what="re-splat after orbiting")
 
 
-def test_mouse_torch_on_the_surface(page, static_site):
+def test_mouse_torch_on_the_surface(small_page, static_site):
+    page = small_page
     open_student(page, static_site.url)
     feed_plate(page, pool_radius=0.0001)  # a flat cold plate, top at z = 4 mm
     page.evaluate("() => __weldsph.aimMouse(0, 0)")
@@ -116,7 +118,7 @@ def test_mouse_torch_on_the_surface(page, static_site):
     s = stats(page)
     assert abs(s["figures"]["workAngleDeg"] - 85) < 0.5
     assert s["torch"]["arc"] is True
-    page.mouse.move(400, 280)
+    page.mouse.move(240, 170)
     page.mouse.wheel(0, 300)
     wait_for(lambda: stats(page)["figures"]["ctwdMm"] > 15.5, 5, what="wheel lengthens the CTWD")
 
@@ -128,7 +130,7 @@ def test_frame_rate_software_rendering(page, static_site, artifacts):
                       ("24k particles", {"length": 0.08, "width": 0.05, "thickness": 0.006})):
         f = feed_plate(page, frames=2, **kw)
         page.evaluate("() => __weldsph.setTorch({tip: [0, 0, 0.019], axis: [0, 0, -1], arc: true})")
-        time.sleep(3.0)
+        time.sleep(2.5)
         results[label] = {"particles": len(f["ids"]), "fps": round(stats(page)["fps"], 2)}
     record("headless_chromium_swiftshader_800x500", results)
     assert all(r["fps"] > 0.5 for r in results.values()), results
