@@ -84,3 +84,33 @@ def test_bad_token_is_final_and_said_on_screen(small_page, live_service):
     open_student(page, svc.url, f"session={s['id']}&token=not-the-token")
     wait_for(lambda: stats(page)["connection"] == "closed", 20, what="refused connection")
     assert "token" in page.inner_text("#connection-banner")
+
+
+WELD = {"kind": "weld", "name": "tiny bead on plate", "joint": "butt", "material": "mild_steel",
+        "dimensions": {"length": 0.02, "width": 0.008, "thickness": 0.003},
+        "spacing": 0.001, "process": {}}
+
+
+def test_arc_melts_glowing_metal_live(page, live_service, artifacts):
+    """With a welding scenario: after the arc starts, the screenshot shows glowing metal."""
+    import pytest
+    svc = live_service
+    r = svc.http.post("/api/scenarios", json=WELD, headers=svc.admin)
+    assert r.status_code == 201, r.text
+    scenario = r.json()
+    if not scenario["runnable"]:
+        pytest.skip(f"welding scenarios do not run in this build yet: {scenario.get('note')}")
+    s = svc.create_session(scenario=scenario["id"], student="Bead")
+    open_student(page, svc.url, f"session={s['id']}&token={s['student_token']}")
+    wait_for(lambda: stats(page)["snapshots"] >= 3, 60, what="snapshots")
+    page.add_style_tag(content=HIDE_HUD)
+    page.evaluate("() => __weldsph.aimMouse(0, 0)")
+    page.keyboard.press("Space")
+    wait_for(lambda: (stats(page)["metrics"] or {}).get("pool_particles", 0) > 0, 120,
+             what="a molten pool")
+    time.sleep(1.0)
+    page.screenshot(path=str(artifacts / "live-weld-pool.png"))
+    img = pixels(artifacts / "live-weld-pool.png").astype(int)
+    r_, g_, b_ = img[..., 0], img[..., 1], img[..., 2]
+    glowing = (r_ > 200) & (g_ > 70) & (b_ < 0.75 * r_)
+    assert glowing.sum() > 100, f"only {glowing.sum()} glowing pixels with a molten pool"
