@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import contextlib
 import logging
 
@@ -26,6 +27,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI):
+        # bus calls block a thread each (Zenoh queries): a pool wide enough for a classroom,
+        # so that one slow worker cannot starve the others' REST and key-frame requests
+        asyncio.get_running_loop().set_default_executor(
+            concurrent.futures.ThreadPoolExecutor(max_workers=64, thread_name_prefix="bus"))
         store = Store(settings.db_path)
         app.state.generated_token = auth.ensure_instructor_token(store, settings.instructor_token)
         bus = BusLink(settings).start(asyncio.get_running_loop())
