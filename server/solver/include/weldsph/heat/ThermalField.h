@@ -45,13 +45,14 @@ class ThermalField {
     if (!(s.heat_interval >= 0.0f) || !std::isfinite(s.heat_interval)) fail("heat_interval must be >= 0 s");
     if (!(s.heat_safety > 0.0f && s.heat_safety <= 1.0f)) fail("heat_safety must be in (0, 1]");
     if (s.max_substeps < 1 || s.max_substeps > 10000) fail("max_substeps must be in 1..10000");
+    // A material is present where its table row is filled (pack_tables leaves unused ids zero).
     std::vector<char> used(M, 0);
+    for (int m = 0; m < M; ++m) used[m] = s.headers[size_t(m) * kTableHeader + kHeadDensity] > 0.0;
     for (uint32_t i = 0; i < n_init; ++i) {
-      if (s.material[i] >= M)
+      if (s.material[i] >= M || !used[s.material[i]])
         fail("particle " + std::to_string(i) + " has material id " + std::to_string(int(s.material[i])) +
-             " but the tables hold " + std::to_string(M) + " materials");
+             " but the tables hold no such material");
       if (!std::isfinite(s.enthalpy[i])) fail("particle " + std::to_string(i) + " has a non-finite enthalpy");
-      used[s.material[i]] = 1;
     }
     std::vector<MaterialHead> heads(M);
     alpha_max_ = 0.0;
@@ -91,6 +92,7 @@ class ThermalField {
       h.h_liquidus = float(by_t(kColEnthalpy, H[kHeadLiquidus]));
       for (int i = 0; i < N; ++i) alpha_max_ = std::max(alpha_max_, double(cols[kColDiffusivity * N + i]));
     }
+    used_.assign(used.begin(), used.end());
     be_ = be;
     on_ = true;
     setup_ = s;
@@ -115,6 +117,7 @@ class ThermalField {
     f_ = Buffer<B, float>(be, n);
     k_ = Buffer<B, float>(be, n);
     dhdt_ = Buffer<B, float>(be, n);
+    gamma_ = Buffer<B, float>(be, n);
     phase_ = Buffer<B, uint8_t>(be, n);
     nbrs_ = Buffer<B, uint16_t>(be, n);
     heads_ = Buffer<B, MaterialHead>(be, M);
@@ -137,6 +140,23 @@ class ThermalField {
     frame_.s = Vec3{0.0f, 1.0f, 0.0f};  // axis x t for axis = -z, t = +x
   }
 
+  // New particles (filler) at sorted slots [at, at + count): enthalpy [J/kg] and material id
+  // from the host; they conduct. Their T, f, phase follow at the next refresh (after the sort).
+  void append(uint32_t at, uint32_t count, const float* enthalpy, const uint8_t* material) {
+    need_on("append");
+    if (count == 0) return;
+    for (uint32_t k = 0; k < count; ++k) {
+      if (material[k] >= used_.size() || !used_[material[k]])
+        throw SolverError("emit: material id " + std::to_string(int(material[k])) +
+                          " has no lookup table in this scene (give the filler material in the thermal section)");
+      if (!std::isfinite(enthalpy[k])) throw SolverError("emit: enthalpy must be finite");
+    }
+    be_->copy_to_device(h_.cur() + at, enthalpy, count * sizeof(float));
+    be_->copy_to_device(mat_.cur() + at, material, count);
+    be_->fill_bytes(tflags_.cur() + at, kThermConducts, count);
+    be_->fill_bytes(dhdt_.get() + at, 0, count * sizeof(float));
+  }
+
   std::vector<std::string> step_passes() const {
     if (!on_) return {};
     std::vector<std::string> p = {"enthalpy_to_temperature", "heat_conduction"};
@@ -152,20 +172,6 @@ class ThermalField {
     g(h_);
     g(mat_);
     g(tflags_);
-  }
-
-  // Thermal state of particles appended at slots [at, at + n) (filler emission, issue 3 part B):
-  // enthalpy and material given, conducting, not fixed. T, f and phase follow at the next refresh.
-  void append(uint32_t at, uint32_t n, const float* enthalpy, const uint8_t* material) {
-    if (!on_ || n == 0) return;
-    for (uint32_t k = 0; k < n; ++k) {
-      if (!std::isfinite(enthalpy[k])) throw SolverError("emit: enthalpy must be finite");
-      if (int(material[k]) >= setup_.materials)
-        throw SolverError("emit: material id " + std::to_string(int(material[k])) + " is not in the tables");
-    }
-    be_->copy_to_device(h_.cur() + at, enthalpy, n * sizeof(float));
-    be_->copy_to_device(mat_.cur() + at, material, n);
-    be_->fill_bytes(tflags_.cur() + at, kThermConducts, n);
   }
 
   // Largest fluid step heat allows: max_substeps explicit heat substeps per fluid step.
@@ -195,8 +201,11 @@ class ThermalField {
     double absorbed_power = 0.0;
     for (int k = 0; k < nsub; ++k) {
       run_pass("heat_conduction", [&] {
-        be_->for_each(n_live, HeatConduction_Cleary1999{grid, kernel, cell_start, pos, T_.get(), k_.get(), mat_.cur(),
-                                                         lookup_, float(volume_), float(eta2_), dhdt_.get(), nbrs_.get()});
+        if (k == 0)
+          be_->for_each(n_live, ConductionSupport{grid, kernel, cell_start, pos, k_.get(), float(volume_), gamma_.get(),
+                                                  nbrs_.get()});
+        be_->for_each(n_live, HeatConduction_Cleary1999{grid, kernel, cell_start, pos, T_.get(), k_.get(), gamma_.get(),
+                                                         mat_.cur(), lookup_, float(volume_), float(eta2_), dhdt_.get()});
       });
       if (losses_on()) run_pass("surface_losses", [&] { be_->for_each(n_live, losses()); });
       if (setup_.arc) run_pass("arc_source", [&] { absorbed_power = arc_source(n_live, pos, dt); });
@@ -391,11 +400,12 @@ class ThermalField {
   ThermalSetup setup_;
   double volume_ = 0.0, spacing_ = 0.0, eta2_ = 0.0, alpha_max_ = 0.0, heat_limit_ = 1e30;
   ConductionLattice lattice_;
+  std::vector<char> used_;  // material ids with a table
   MaterialLookup lookup_{nullptr, nullptr, 0};
 
   PingPong<B, float> h_;
   PingPong<B, uint8_t> mat_, tflags_;
-  Buffer<B, float> T_, f_, k_, dhdt_, cols_;
+  Buffer<B, float> T_, f_, k_, dhdt_, gamma_, cols_;
   Buffer<B, uint8_t> phase_, snap_p_;
   Buffer<B, uint16_t> nbrs_, snap_t_;
   Buffer<B, MaterialHead> heads_;
