@@ -74,9 +74,19 @@ def cmd_console(args) -> int:
     return run_console(args.session, url=args.url, token=args.token)
 
 
+def cmd_demo(args) -> int:
+    from weldsph.demo import main as demo_main
+    return demo_main(args.demo_args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="weldsph")
     sub = parser.add_subparsers(dest="command", required=True)
+    for name, doc in (("demo", "headless dam-break demo (weldsph.demo; --help for its options)"),
+                      ("run", "the main job; for now the headless demo")):
+        p = sub.add_parser(name, help=doc, add_help=False)
+        p.add_argument("demo_args", nargs=argparse.REMAINDER)
+        p.set_defaults(func=cmd_demo)
     for name, fn, doc in (("gateway", cmd_gateway, "REST + WebSocket gateway"),
                           ("worker", cmd_worker, "simulation worker (Zenoh)"),
                           ("serve", cmd_serve, "worker and gateway on the embedded default")):
