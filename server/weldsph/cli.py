@@ -76,7 +76,7 @@ def cmd_console(args) -> int:
 
 def cmd_demo(args) -> int:
     from weldsph.demo import main as demo_main
-    return demo_main(args.demo_args)
+    return demo_main([])
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -85,7 +85,6 @@ def build_parser() -> argparse.ArgumentParser:
     for name, doc in (("demo", "headless dam-break demo (weldsph.demo; --help for its options)"),
                       ("run", "the main job; for now the headless demo")):
         p = sub.add_parser(name, help=doc, add_help=False)
-        p.add_argument("demo_args", nargs=argparse.REMAINDER)
         p.set_defaults(func=cmd_demo)
     for name, fn, doc in (("gateway", cmd_gateway, "REST + WebSocket gateway"),
                           ("worker", cmd_worker, "simulation worker (Zenoh)"),
@@ -103,6 +102,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in ("demo", "run"):
+        # The demo owns its options (python -m weldsph demo --help).
+        from weldsph.demo import main as demo_main
+        return demo_main(argv[1:])
     args = build_parser().parse_args(argv)
     return args.func(args) or 0
 
