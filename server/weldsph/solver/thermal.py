@@ -149,7 +149,10 @@ def thermal_setup(scene, body_slices: dict) -> tuple["_core.ThermalSetup", dict]
     t.heat_interval = d["heat_interval"]
     t.heat_safety = d["heat_safety"]
     t.max_substeps = d["max_substeps"]
-    t.set_tables(np.ascontiguousarray(headers, np.float64), np.ascontiguousarray(columns, np.float32))
+    phase_h = np.zeros((len(headers), 2), np.float64)
+    for mid, m in used.items():
+        phase_h[mid] = (m.enthalpy_solidus, m.enthalpy_liquidus)
+    t.set_tables(np.ascontiguousarray(headers, np.float64), np.ascontiguousarray(columns, np.float32), phase_h)
     t.set_particles(enthalpy, material, flags)
     return t, {"materials": used, "section": d}
 

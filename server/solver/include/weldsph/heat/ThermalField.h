@@ -88,8 +88,16 @@ class ThermalField {
         const double w = std::clamp(x - i, 0.0, 1.0);
         return (1.0 - w) * cols[c * N + i] + w * cols[c * N + i + 1];
       };
-      h.h_solidus = float(by_t(kColEnthalpy, H[kHeadSolidus]));
-      h.h_liquidus = float(by_t(kColEnthalpy, H[kHeadLiquidus]));
+      // The table's T grid is too coarse for the latent jump (a 1 K mushy range falls inside one
+      // cell): the exact values come from the material where given.
+      if (s.phase_enthalpy.size() == size_t(M) * 2) {
+        h.h_solidus = float(s.phase_enthalpy[2 * m]);
+        h.h_liquidus = float(s.phase_enthalpy[2 * m + 1]);
+      } else {
+        h.h_solidus = float(by_t(kColEnthalpy, H[kHeadSolidus]));
+        h.h_liquidus = float(by_t(kColEnthalpy, H[kHeadLiquidus]));
+      }
+      if (!(h.h_solidus < h.h_liquidus)) fail("material " + std::to_string(m) + ": h(solidus) must be below h(liquidus)");
       for (int i = 0; i < N; ++i) alpha_max_ = std::max(alpha_max_, double(cols[kColDiffusivity * N + i]));
     }
     used_.assign(used.begin(), used.end());

@@ -34,6 +34,7 @@ struct ThermalSetup {
   int materials = 0;                     // M
   std::vector<double> headers;           // M x kTableHeader
   std::vector<float> columns;            // M x kTableColumns x N
+  std::vector<double> phase_enthalpy;    // M x 2: exact h(solidus), h(liquidus) [J/kg] (empty: from the table)
   std::vector<float> enthalpy;           // per particle [J/kg]
   std::vector<uint8_t> material;         // per particle
   std::vector<uint8_t> flags;            // per particle, ThermalFlags
