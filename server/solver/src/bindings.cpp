@@ -2,6 +2,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/unique_ptr.h>
 #include <nanobind/stl/vector.h>
@@ -65,11 +66,16 @@ nb::object field_to_numpy(SolverBase& s, const std::string& name) {
 using F3 = nb::ndarray<const float, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using U8 = nb::ndarray<const uint8_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 
+using F1 = nb::ndarray<const float, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+using D2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using F3D = nb::ndarray<const float, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
+
 std::unique_ptr<SolverBase> create(const SolverConfig& cfg, F3 positions, nb::object velocities, U8 kinds,
-                                   const std::string& backend, int threads) {
+                                   const std::string& backend, int threads, nb::object thermal) {
   const size_t n = positions.shape(0);
   if (kinds.shape(0) != n) throw SolverError("kinds must have one entry per particle");
   weldsph::InitialParticles p{positions.data(), nullptr, kinds.data(), static_cast<uint32_t>(n)};
+  if (!thermal.is_none()) p.thermal = nb::cast<const weldsph::ThermalSetup*>(thermal);
   F3 vel;
   if (!velocities.is_none()) {
     vel = nb::cast<F3>(velocities);
@@ -146,7 +152,59 @@ NB_MODULE(_core, m) {
       .def_rw("restitution", &SolverConfig::restitution)
       .def_rw("capacity", &SolverConfig::capacity)
       .def_rw("max_cells", &SolverConfig::max_cells)
-      .def_rw("profile", &SolverConfig::profile);
+      .def_rw("profile", &SolverConfig::profile)
+      // pool forces, solid phase, filler (issue 3 part B)
+      .def_rw("surface_tension", &SolverConfig::surface_tension)
+      .def_rw("surface_tension_coefficient", &SolverConfig::surface_tension_coefficient)
+      .def_rw("adhesion", &SolverConfig::adhesion)
+      .def_rw("marangoni", &SolverConfig::marangoni)
+      .def_rw("surface_tension_slope", &SolverConfig::surface_tension_slope)
+      .def_rw("viscosity_implicit", &SolverConfig::viscosity_implicit)
+      .def_rw("dynamic_viscosity", &SolverConfig::dynamic_viscosity)
+      .def_rw("viscosity_tolerance", &SolverConfig::viscosity_tolerance)
+      .def_rw("viscosity_max_iterations", &SolverConfig::viscosity_max_iterations)
+      .def_rw("solid_hold", &SolverConfig::solid_hold)
+      .def_rw("rigid_clusters", &SolverConfig::rigid_clusters)
+      .def_rw("cluster_link", &SolverConfig::cluster_link)
+      .def_rw("cluster_max_iterations", &SolverConfig::cluster_max_iterations)
+      .def_rw("filler_emission", &SolverConfig::filler_emission);
+
+  nb::class_<weldsph::ThermalSetup>(m, "ThermalSetup")
+      .def(nb::init<>())
+      .def_rw("ambient_temperature", &weldsph::ThermalSetup::ambient_temperature)
+      .def_rw("convection_coefficient", &weldsph::ThermalSetup::convection_coefficient)
+      .def_rw("radiation", &weldsph::ThermalSetup::radiation)
+      .def_rw("arc", &weldsph::ThermalSetup::arc)
+      .def_rw("heat_interval", &weldsph::ThermalSetup::heat_interval)
+      .def_rw("heat_safety", &weldsph::ThermalSetup::heat_safety)
+      .def_rw("max_substeps", &weldsph::ThermalSetup::max_substeps)
+      .def(
+          "set_tables",
+          [](weldsph::ThermalSetup& t, D2 headers, F3D columns, D2 phase_enthalpy) {
+            if (headers.shape(1) != weldsph::kTableHeader || columns.shape(1) != weldsph::kTableColumns ||
+                columns.shape(0) != headers.shape(0))
+              throw SolverError("set_tables: need headers (M, 13) float64 and columns (M, 8, N) float32");
+            t.materials = static_cast<int>(headers.shape(0));
+            t.table_size = static_cast<int>(columns.shape(2));
+            t.headers.assign(headers.data(), headers.data() + headers.size());
+            t.columns.assign(columns.data(), columns.data() + columns.size());
+            if (phase_enthalpy.shape(0) != headers.shape(0) || phase_enthalpy.shape(1) != 2)
+              throw SolverError("set_tables: phase_enthalpy must be (M, 2): h(solidus), h(liquidus)");
+            t.phase_enthalpy.assign(phase_enthalpy.data(), phase_enthalpy.data() + phase_enthalpy.size());
+          },
+          "headers"_a, "columns"_a, "phase_enthalpy"_a,
+          "lookup tables as weldsph.welding.lookup.pack_tables gives them, exact h(solidus), h(liquidus) per id")
+      .def(
+          "set_particles",
+          [](weldsph::ThermalSetup& t, F1 enthalpy, U8 material, U8 flags) {
+            const size_t n = enthalpy.shape(0);
+            if (material.shape(0) != n || flags.shape(0) != n)
+              throw SolverError("set_particles: enthalpy, material and flags need one entry per particle");
+            t.enthalpy.assign(enthalpy.data(), enthalpy.data() + n);
+            t.material.assign(material.data(), material.data() + n);
+            t.flags.assign(flags.data(), flags.data() + n);
+          },
+          "enthalpy"_a, "material"_a, "flags"_a, "initial enthalpy [J/kg], material id, thermal flags per particle");
 
   nb::class_<SolverBase>(m, "Solver")
       .def("step", &SolverBase::step, "n"_a = 1, nb::call_guard<nb::gil_scoped_release>())
@@ -219,6 +277,97 @@ NB_MODULE(_core, m) {
             return nb::make_tuple(Q, A);
           },
           "lo"_a, "hi"_a, "bits"_a = 16)
+      .def(
+          "set_torch",
+          [](SolverBase& s, std::array<float, 3> tip, std::array<float, 3> axis, bool arc_on, nb::object travel) {
+            if (travel.is_none()) return s.set_torch(tip.data(), axis.data(), arc_on, nullptr);
+            const auto t = nb::cast<std::array<float, 3>>(travel);
+            s.set_torch(tip.data(), axis.data(), arc_on, t.data());
+          },
+          "tip"_a, "axis"_a, "arc_on"_a, "travel"_a = nb::none())
+      .def("set_process", &SolverBase::set_process, "current"_a, "voltage"_a, "efficiency"_a)
+      .def(
+          "set_goldak",
+          [](SolverBase& s, float a, float b, float c_f, float c_r, float f_f, float f_r) {
+            s.set_goldak(weldsph::GoldakShape{a, b, c_f, c_r, f_f, f_r});
+          },
+          "a"_a, "b"_a, "c_f"_a, "c_r"_a, "f_f"_a, "f_r"_a)
+      .def("energy", &SolverBase::energy)
+      .def("arc_power_absorbed", &SolverBase::arc_power_absorbed)
+      .def("arc_energy_absorbed", &SolverBase::arc_energy_absorbed)
+      .def("thermal_stats",
+           [](SolverBase& s) {
+             nb::dict d;
+             for (const auto& kv : s.thermal_stats()) d[kv.first.c_str()] = kv.second;
+             return d;
+           })
+      .def("export_snapshot_fields",
+           [](SolverBase& s) {
+             const size_t n = s.count_total();
+             uint16_t* t;
+             uint8_t* ph;
+             auto T = owned_array<uint16_t>(n, 0, &t);
+             auto P = owned_array<uint8_t>(n, 0, &ph);
+             s.export_snapshot_fields(t, ph);
+             return nb::make_tuple(T, P);
+           })
+      .def(
+          "set_flags",
+          [](SolverBase& s, U8 flags) {
+            if (flags.shape(0) != s.count_total())
+              throw SolverError("set_flags: need " + std::to_string(s.count_total()) + " entries");
+            s.set_field("flags", flags.data());
+          },
+          "flags"_a, "fixed/solid bits per particle in the solver's current (sorted) order")
+      .def(
+          "emit",
+          [](SolverBase& s, F3 positions, F3 velocities, nb::object mass, nb::object enthalpy, nb::object material) {
+            const size_t n = positions.shape(0);
+            if (velocities.shape(0) != n) throw SolverError("emit: velocities must have one row per particle");
+            using F1 = nb::ndarray<const float, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+            F1 m, h;
+            U8 mat;
+            const float* pm = nullptr;
+            const float* ph = nullptr;
+            const uint8_t* pmat = nullptr;
+            if (!mass.is_none()) {
+              m = nb::cast<F1>(mass);
+              if (m.shape(0) != n) throw SolverError("emit: mass must have one entry per particle");
+              pm = m.data();
+            }
+            if (!enthalpy.is_none()) {
+              h = nb::cast<F1>(enthalpy);
+              if (h.shape(0) != n) throw SolverError("emit: enthalpy must have one entry per particle");
+              ph = h.data();
+            }
+            if (!material.is_none()) {
+              mat = nb::cast<U8>(material);
+              if (mat.shape(0) != n) throw SolverError("emit: material must have one entry per particle");
+              pmat = mat.data();
+            }
+            nb::gil_scoped_release release;
+            return s.emit(static_cast<uint32_t>(n), positions.data(), velocities.data(), pm, ph, pmat);
+          },
+          "positions"_a, "velocities"_a, "mass"_a = nb::none(), "enthalpy"_a = nb::none(), "material"_a = nb::none())
+      .def("events",
+           [](SolverBase& s) {
+             nb::list out;
+             for (const auto& e : s.events()) {
+               nb::dict d;
+               d["kind"] = e.kind;
+               d["time"] = e.time;
+               d["message"] = e.message;
+               out.append(d);
+             }
+             return out;
+           })
+      .def_prop_ro("emitted", &SolverBase::emitted)
+      .def("pool_stats",
+           [](SolverBase& s) {
+             nb::dict d;
+             for (const auto& kv : s.pool_stats()) d[kv.first.c_str()] = kv.second;
+             return d;
+           })
       .def("neighbour_pairs",
            [](SolverBase& s) {
              std::vector<uint32_t> a, b;
@@ -232,5 +381,5 @@ NB_MODULE(_core, m) {
            });
 
   m.def("create_solver", &create, "config"_a, "positions"_a, "velocities"_a.none(), "kinds"_a, "backend"_a = "auto",
-        "threads"_a = 0);
+        "threads"_a = 0, "thermal"_a = nb::none());
 }

@@ -20,11 +20,13 @@
 #include "weldsph/core/Config.h"
 #include "weldsph/fluid/Dfsph_Bender2017.h"
 #include "weldsph/fluid/Wcsph_Becker2007.h"
+#include "weldsph/heat/ThermalField.h"
 #include "weldsph/integrate/SymplecticEuler.h"
 #include "weldsph/kernels/SphKernel.h"
 #include "weldsph/neighbours/CountingSort.h"
 #include "weldsph/neighbours/UniformGrid.h"
 #include "weldsph/solver/Buffers.h"
+#include "weldsph/solver/PoolPhysics.h"
 #include "weldsph/solver/SolverBase.h"
 #include "weldsph/timestep/AdaptiveTimeStep.h"
 
@@ -156,6 +158,7 @@ class Solver final : public SolverBase {
       f.push_back("kappa");
       f.push_back("kappa_v");
     }
+    for (const auto& t : thermal_.field_names()) f.push_back(t);
     return f;
   }
 
@@ -167,6 +170,7 @@ class Solver final : public SolverBase {
 
   FieldInfo field_info(const std::string& name) const override {
     if (!has_field(name)) throw SolverError("unknown field '" + name + "'");
+    if (thermal_.owns(name)) return thermal_.info(name);
     if (name == "position" || name == "velocity") return FieldInfo{kF32, 3};
     if (name == "id") return FieldInfo{kU32, 1};
     if (name == "kind" || name == "flags") return FieldInfo{kU8, 1};
@@ -178,6 +182,7 @@ class Solver final : public SolverBase {
     const FieldInfo info = field_info(name);
     (void)info;
     const uint32_t n = n_total_;
+    if (thermal_.owns(name)) return thermal_.copy(name, dst, n);
     if (name == "position" || name == "velocity" || name == "mass" || name == "boundary_psi") {
       std::vector<Vec4> tmp(n);
       be_.copy_to_host(tmp.data(), (name == "velocity" ? vel_.cur() : pos_.cur()), n * sizeof(Vec4));
@@ -215,6 +220,17 @@ class Solver final : public SolverBase {
   }
 
   void set_field(const std::string& name, const void* src) override {
+    if (name == "flags") {
+      // Only the fixed and solid bits are the caller's; dropped and held stay the solver's.
+      const uint32_t n = n_total_;
+      std::vector<uint8_t> cur(n);
+      be_.copy_to_host(cur.data(), flags_.cur(), n);
+      const uint8_t* in = static_cast<const uint8_t*>(src);
+      const uint8_t mine = kFlagFixed | kFlagSolid;
+      for (uint32_t i = 0; i < n; ++i) cur[i] = uint8_t((cur[i] & ~mine) | (in[i] & mine));
+      be_.copy_to_device(flags_.cur(), cur.data(), n);
+      return;
+    }
     if (name != "position" && name != "velocity")
       throw SolverError("set_field: only 'position' and 'velocity' can be set, not '" + name + "'");
     const uint32_t n = n_total_;
@@ -272,6 +288,85 @@ class Solver final : public SolverBase {
       };
       for_each_neighbour(grid_, cells.data(), pos.data(), xyz(pos[i]), kernel_.h2, add, add);
     }
+  }
+
+  // ---- heat ------------------------------------------------------------------------------
+  void set_torch(const float tip[3], const float axis[3], bool arc_on, const float* travel) override {
+    thermal_.set_torch(tip, axis, arc_on, travel);
+  }
+  void set_process(double current, double voltage, double efficiency) override {
+    thermal_.set_process(current, voltage, efficiency);
+  }
+  void set_goldak(const GoldakShape& shape) override { thermal_.set_goldak(shape); }
+  double energy() override { return thermal_.energy(n_total_, flags_.cur()); }
+  double arc_power_absorbed() const override { return thermal_.arc_power(); }
+  double arc_energy_absorbed() const override { return thermal_.arc_energy(); }
+  std::vector<std::pair<std::string, double>> thermal_stats() const override { return thermal_.stats(); }
+  void export_snapshot_fields(uint16_t* temperature, uint8_t* phase) override {
+    thermal_.export_by_id(id_.cur(), n_total_, temperature, phase);
+  }
+
+  // Appends n fluid particles into the reserved capacity (filler). Never overwrites: what does
+  // not fit is refused with a "filler_capacity_exhausted" event (once). Returns the count added.
+  uint32_t emit(uint32_t n, const float* positions, const float* velocities, const float* mass,
+                const float* enthalpy, const uint8_t* material) override {
+    if (!cfg_.filler_emission)
+      throw SolverError("emit: this scene has no filler emission pass (set filler_emission in its settings)");
+    if (!failed_.empty()) throw SolverError("the run stopped earlier and cannot continue: " + failed_);
+    if (thermal_.on() && (!enthalpy || !material))
+      throw SolverError("emit: a scene with heat needs the enthalpy and material of emitted particles");
+    uint32_t taken = 0;
+    run_pass("filler_emission", [&] {
+      const uint32_t free = capacity_ - n_total_;
+      taken = std::min(n, free);
+      if (taken < n && !emission_exhausted_) {
+        emission_exhausted_ = true;
+        std::ostringstream m;
+        m << "filler capacity exhausted at t = " << time_ << " s: " << (n - taken) << " of " << n
+          << " particles not emitted (capacity " << capacity_ << ", all slots used); emission stopped";
+        events_.push_back(SolverEvent{"filler_capacity_exhausted", time_, m.str()});
+      }
+      if (taken == 0) return;
+      std::vector<Vec4> p(taken), v(taken);
+      std::vector<uint32_t> ids(taken);
+      for (uint32_t k = 0; k < taken; ++k) {
+        const float m = mass ? mass[k] : static_cast<float>(particle_mass_);
+        if (!(m > 0.0f) || !std::isfinite(m)) throw SolverError("emit: particle masses must be finite and > 0");
+        p[k] = Vec4{positions[3 * k], positions[3 * k + 1], positions[3 * k + 2], m};
+        v[k] = velocities ? Vec4{velocities[3 * k], velocities[3 * k + 1], velocities[3 * k + 2], 0.0f}
+                          : Vec4{0.0f, 0.0f, 0.0f, 0.0f};
+        for (float x : {p[k].x, p[k].y, p[k].z, v[k].x, v[k].y, v[k].z})
+          if (!std::isfinite(x)) throw SolverError("emit: positions and velocities must be finite");
+        ids[k] = n_total_ + k;
+      }
+      const uint32_t at = n_total_;
+      if (thermal_.on()) thermal_.append(at, taken, enthalpy, material);
+      be_.copy_to_device(pos_.cur() + at, p.data(), taken * sizeof(Vec4));
+      be_.copy_to_device(vel_.cur() + at, v.data(), taken * sizeof(Vec4));
+      be_.copy_to_device(id_.cur() + at, ids.data(), taken * sizeof(uint32_t));
+      be_.fill_bytes(kind_.cur() + at, kFluid, taken);
+      be_.fill_bytes(flags_.cur() + at, 0, taken);
+      if (cfg_.method == kDfsph) {
+        be_.fill_bytes(kappa_.cur() + at, 0, taken * sizeof(float));
+        be_.fill_bytes(kappa_v_.cur() + at, 0, taken * sizeof(float));
+      }
+      emitted_ += taken;
+      n_total_ += taken;
+      n_fluid_ += taken;
+      sort_range_ = n_total_;  // the next sort moves them into the fluid range
+    });
+    return taken;
+  }
+
+  std::vector<SolverEvent> events() const override { return events_; }
+  uint64_t emitted() const override { return emitted_; }
+  std::vector<std::pair<std::string, double>> pool_stats() const override {
+    const auto& r = pool_.report();
+    return {{"viscosity_iterations", double(r.viscosity_iterations)},
+            {"viscosity_iterations_avg", steps_ ? double(r.viscosity_iterations_total) / steps_ : 0.0},
+            {"viscosity_residual", r.viscosity_residual},
+            {"cluster_iterations", double(r.cluster_iterations)},
+            {"detached_particles", double(r.detached_particles)}};
   }
 
   std::string backend() const override { return B::kName; }
@@ -356,6 +451,8 @@ class Solver final : public SolverBase {
     pressure_ = Buffer<B, float>(&be_, n);
     nbrs_ = Buffer<B, uint16_t>(&be_, n);
     accel_ = Buffer<B, Vec4>(&be_, n);
+    // Pool group (surface normals, viscosity CG vectors, cluster labels): only the passes enabled.
+    pool_.allocate(&be_, cfg_, capacity_, init.thermal != nullptr);
     // DFSPH group, only where the method needs it.
     if (cfg_.method == kDfsph) {
       alpha_ = Buffer<B, float>(&be_, n);
@@ -363,8 +460,11 @@ class Solver final : public SolverBase {
       kappa_ = PingPong<B, float>(&be_, n);
       kappa_v_ = PingPong<B, float>(&be_, n);
     }
-    // Thermal group (issue 3: temperature, enthalpy, liquid fraction, material id) goes here,
-    // allocated only when the scene has heat, and registered in gather_fields().
+    // Thermal group (issue 3: temperature, enthalpy, liquid fraction, material id), only when
+    // the scene has heat.
+    if (init.thermal)
+      thermal_.create(&be_, *init.thermal, init.n, capacity_, particle_mass_ / cfg_.rest_density, kernel_,
+                      cfg_.spacing, cfg_.support_factor);
   }
 
   void upload(const InitialParticles& init) {
@@ -408,20 +508,36 @@ class Solver final : public SolverBase {
 
   void build_pass_list() {
     init_passes_ = {"sort"};
+    if (thermal_.on()) init_passes_.push_back("enthalpy_to_temperature");
     if (n_boundary_ > 0) init_passes_.push_back("boundary_volume");
     if (cfg_.method == kWcsph) {
       init_passes_.push_back("density");
-      step_passes_ = {"sort", "density", "forces", "integrate", "checks"};
+      step_passes_ = {"sort", "density"};
+      add_pool_passes("solid");
+      step_passes_.push_back("forces");
+      add_pool_passes("forces");
+      add_pool_passes("viscosity");
+      add_pool_passes("hold");
+      step_passes_.push_back("integrate");
+      step_passes_.push_back("checks");
     } else {
       init_passes_.push_back("density_factor");
       step_passes_ = {"sort", "density_factor"};
+      add_pool_passes("solid");
       if (cfg_.divergence_solver) step_passes_.push_back("divergence_solve");
       step_passes_.push_back("non_pressure_forces");
+      add_pool_passes("forces");
+      add_pool_passes("viscosity");
       step_passes_.push_back("pressure_solve");
+      add_pool_passes("hold");
       step_passes_.push_back("integrate");
       step_passes_.push_back("checks");
     }
+    if (cfg_.filler_emission) step_passes_.push_back("filler_emission");
     init_passes_.push_back("checks");
+    // Heat runs right after the sort (refresh of T, f, phase from h, then the heat passes when due).
+    const auto heat = thermal_.step_passes();
+    step_passes_.insert(step_passes_.begin() + 1, heat.begin(), heat.end());
     for (const auto& p : init_passes_) pass_index(p);
     for (const auto& p : step_passes_) pass_index(p);
   }
@@ -448,6 +564,7 @@ class Solver final : public SolverBase {
 
   void initialise() {
     run_pass("sort", [&] { sort(); });
+    if (thermal_.on()) run_pass("enthalpy_to_temperature", [&] { thermal_.refresh(n_total_); });
     if (n_boundary_ > 0) run_pass("boundary_volume", [&] { boundary_volume(); });
     if (cfg_.method == kWcsph)
       run_pass("density", [&] { wcsph_density(); });
@@ -471,6 +588,7 @@ class Solver final : public SolverBase {
       gather(n, kappa_);
       gather(n, kappa_v_);
     }
+    thermal_.for_each_sorted([&](auto& f) { gather(n, f); });
     sort_range_ = n_fluid_ + n_boundary_;
   }
 
@@ -517,14 +635,82 @@ class Solver final : public SolverBase {
 
   void dfsph_non_pressure_forces() {
     const float dt = static_cast<float>(dt_);
-    if (cfg_.viscosity_model == kViscNone) {
+    if (cfg_.viscosity_model == kViscNone && !pool_.surface_forces_on()) {
       be_.for_each(n_fluid_, AddConstantAccel{vel_.cur(), Vec3{dt * cfg_.gravity[0], dt * cfg_.gravity[1],
                                                                dt * cfg_.gravity[2]}});
       return;
     }
     forces(false);
+    pool_force_passes();
     be_.for_each(n_fluid_, AddAccel{vel_.cur(), accel_.get(), dt});
   }
+
+  // ---- pool passes (issue 3 part B; the physics is in solver/PoolPhysics.h) ----------------
+  void add_pool_passes(const std::string& stage) {
+    if (stage == "solid" && pool_.solid_on()) {
+      step_passes_.push_back("solid_state");
+      if (cfg_.rigid_clusters) step_passes_.push_back("rigid_clusters");
+    }
+    if (stage == "forces") {
+      if (cfg_.surface_tension) step_passes_.push_back("surface_tension");
+      if (cfg_.marangoni) step_passes_.push_back("marangoni");
+    }
+    if (stage == "viscosity" && cfg_.viscosity_implicit) step_passes_.push_back("viscosity_implicit");
+    if (stage == "hold" && pool_.solid_on()) step_passes_.push_back("solid_hold");
+  }
+
+  PoolContext pool_context() {
+    PoolContext c{};
+    c.grid = grid_;
+    c.kernel = kernel_;
+    c.cell_start = cell_start_.get();
+    c.pos = pos_.cur();
+    c.vel = vel_.cur();
+    c.accel = accel_.get();
+    c.density = density_.get();
+    c.flags = flags_.cur();
+    c.id = id_.cur();
+    c.n_fluid = n_fluid_;
+    c.n_live = n_fluid_ + n_boundary_;
+    c.dt = static_cast<float>(dt_);
+    // Thermal group (null without heat): tables, temperature, enthalpy, phase, material.
+    c.tables.head = nullptr;
+    if (thermal_.on()) {
+      c.tables = thermal_.tables();
+      c.temperature = thermal_.temperature();
+      c.enthalpy = thermal_.enthalpy();
+      c.phase = thermal_.phase();
+      c.material = thermal_.material();
+    }
+    return c;
+  }
+
+  void pool_solid_passes() {
+    if (!pool_.solid_on()) return;
+    const PoolContext c = pool_context();
+    run_pass("solid_state", [&] {
+      pool_.solid_state(c);
+      if (!cfg_.rigid_clusters) pool_.clusters(c);  // every solid particle held
+    });
+    if (cfg_.rigid_clusters) run_pass("rigid_clusters", [&] { pool_.clusters(c); });
+  }
+
+  void pool_force_passes() {
+    const PoolContext c = pool_context();
+    if (cfg_.surface_tension) run_pass("surface_tension", [&] { pool_.surface_tension(c); });
+    if (cfg_.marangoni) run_pass("marangoni", [&] { pool_.marangoni(c); });
+  }
+
+  // Velocity passes after the explicit forces were applied: implicit viscosity.
+  void pool_viscosity_pass() {
+    if (cfg_.viscosity_implicit) run_pass("viscosity_implicit", [&] { pool_.implicit_viscosity(pool_context()); });
+  }
+
+  void pool_hold_pass() {
+    if (pool_.solid_on()) run_pass("solid_hold", [&] { pool_.hold_and_rigid(pool_context()); });
+  }
+
+  bool pool_velocity_passes() const { return cfg_.viscosity_implicit || pool_.solid_on(); }
 
   // Jacobi iterations of one DFSPH solver; returns iterations, sets the mean residual.
   int dfsph_solve(PingPong<B, float>& kappa, int mode, float tolerance, int min_it, int max_it, double& error) {
@@ -618,6 +804,7 @@ class Solver final : public SolverBase {
   // Re-sorts and refreshes the per-order fields, for queries between steps.
   void resort() {
     sort();
+    thermal_.refresh(n_total_);
     if (cfg_.method == kWcsph) {
       wcsph_density();
     } else {
@@ -628,13 +815,24 @@ class Solver final : public SolverBase {
     be_.sync();
   }
 
+  // After the sort: T, f, phase, k refreshed in the new order, then heat when it is due (and on
+  // the last step of advance(), so that heat has caught up with the fluid at its end).
+  void heat_stage(double remaining) {
+    if (!thermal_.on()) return;
+    run_pass("enthalpy_to_temperature", [&] { thermal_.refresh(n_total_); });
+    const bool last = std::isfinite(remaining) && dt_ >= remaining * (1.0 - 1e-9);
+    thermal_.advance(dt_, last, n_fluid_ + n_boundary_, grid_, kernel_, cell_start_.get(), pos_.cur(), flags_.cur(),
+                     id_.cur(), [&](const char* name, auto&& fn) { run_pass(name, fn); });
+  }
+
   // ---- one step ---------------------------------------------------------------------------
   void step_once(double remaining) {
     if (!failed_.empty()) throw SolverError("the run stopped earlier and cannot continue: " + failed_);
     const double g = std::sqrt(double(cfg_.gravity[0]) * cfg_.gravity[0] + double(cfg_.gravity[1]) * cfg_.gravity[1] +
                                double(cfg_.gravity[2]) * cfg_.gravity[2]);
     // The speed at the end of the last step plus what gravity adds over one step.
-    const TimeStepChoice ts = choose_time_step(cfg_, vmax_ + g * dt_, h_);
+    TimeStepChoice ts = choose_time_step(cfg_, vmax_ + g * dt_, h_);
+    if (thermal_.fluid_dt_limit() < ts.dt) ts = TimeStepChoice{thermal_.fluid_dt_limit(), "thermal", ts.wanted};
     wanted_dt_ = ts.wanted;
     if (ts.dt < cfg_.dt_min) {
       std::ostringstream m;
@@ -657,12 +855,23 @@ class Solver final : public SolverBase {
     }
     if (cfg_.method == kWcsph) {
       run_pass("sort", [&] { sort(); });
+      heat_stage(remaining);
       run_pass("density", [&] { wcsph_density(); });
+      pool_solid_passes();
       run_pass("forces", [&] { forces(true); });
-      run_pass("integrate", [&] { integrate(true); });
+      pool_force_passes();
+      const bool v_passes = pool_velocity_passes();
+      if (v_passes) {
+        be_.for_each(n_fluid_, AddAccel{vel_.cur(), accel_.get(), static_cast<float>(dt_)});
+        pool_viscosity_pass();
+        pool_hold_pass();
+      }
+      run_pass("integrate", [&] { integrate(!v_passes); });
     } else {
       run_pass("sort", [&] { sort(); });
+      heat_stage(remaining);
       run_pass("density_factor", [&] { dfsph_density_factor(); });
+      pool_solid_passes();
       if (cfg_.divergence_solver) {
         run_pass("divergence_solve", [&] {
           last_divergence_iterations_ = dfsph_solve(kappa_v_, 1, cfg_.divergence_tolerance, 1,
@@ -671,11 +880,13 @@ class Solver final : public SolverBase {
         total_divergence_iterations_ += last_divergence_iterations_;
       }
       run_pass("non_pressure_forces", [&] { dfsph_non_pressure_forces(); });
+      pool_viscosity_pass();
       run_pass("pressure_solve", [&] {
         last_pressure_iterations_ = dfsph_solve(kappa_, 0, cfg_.density_tolerance, cfg_.min_iterations,
                                                 cfg_.max_iterations, last_density_error_);
       });
       total_pressure_iterations_ += last_pressure_iterations_;
+      pool_hold_pass();
       run_pass("integrate", [&] { integrate(false); });
     }
     run_pass("checks", [&] { checks(); });
@@ -704,6 +915,10 @@ class Solver final : public SolverBase {
   Buffer<B, Vec4> accel_;
   Buffer<B, uint16_t> quant_;
   Buffer<B, uint8_t> quant_alive_;
+  PoolPhysics<B> pool_;
+  std::vector<SolverEvent> events_;
+  bool emission_exhausted_ = false;
+  uint64_t emitted_ = 0;
 
   std::vector<std::string> init_passes_, step_passes_, pass_names_;
   std::map<std::string, int> pass_ids_;
@@ -717,6 +932,7 @@ class Solver final : public SolverBase {
   int last_pressure_iterations_ = 0, last_divergence_iterations_ = 0;
   int64_t total_pressure_iterations_ = 0, total_divergence_iterations_ = 0;
   double last_density_error_ = 0.0, last_divergence_error_ = 0.0;
+  ThermalField<B> thermal_;  // after be_: its buffers are released first
 };
 
 }  // namespace weldsph

@@ -4,9 +4,11 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "weldsph/core/Config.h"
+#include "weldsph/heat/ThermalSetup.h"
 
 namespace weldsph {
 
@@ -31,6 +33,13 @@ struct SolverStats {
   double wanted_dt = 0.0;          // step the physics allowed at the last step [s]
   int grid_cells[3] = {0, 0, 0};
   uint64_t cell_keys = 0;
+};
+
+// Something the run reports besides failing: e.g. kind "filler_capacity_exhausted".
+struct SolverEvent {
+  std::string kind;
+  double time;  // [s]
+  std::string message;
 };
 
 enum FieldType : int { kF32 = 0, kU32 = 1, kU16 = 2, kU8 = 3 };
@@ -77,10 +86,41 @@ class SolverBase {
   // All pairs (i != j, r < h) of live particles as ids, from the device's grid and sort.
   virtual void neighbour_pairs(std::vector<uint32_t>& a, std::vector<uint32_t>& b) = 0;
 
+  // ---- heat (issue 3, part A); a scene without heat raises SolverError ------------------
+  // Torch pose: tip [m], axis (towards the work), arc on/off; travel direction (null: from the
+  // tip's motion since the last call).
+  virtual void set_torch(const float tip[3], const float axis[3], bool arc_on, const float* travel) {
+    no_heat("set_torch");
+  }
+  virtual void set_process(double current, double voltage, double efficiency) { no_heat("set_process"); }
+  virtual void set_goldak(const GoldakShape& shape) { no_heat("set_goldak"); }
+  virtual double energy() { return 0.0; }                // total enthalpy sum m h [J]
+  virtual double arc_power_absorbed() const { return 0.0; }  // [W], last heat step
+  virtual double arc_energy_absorbed() const { return 0.0; } // [J], since the start
+  virtual std::vector<std::pair<std::string, double>> thermal_stats() const { return {}; }
+  // Temperature [K] as uint16 and phase by particle id, count_total() entries each.
+  virtual void export_snapshot_fields(uint16_t* temperature, uint8_t* phase) { no_heat("export_snapshot_fields"); }
+
+  // ---- pool, solid and filler (issue 3, part B) ------------------------------------------
+  // Filler (pass "filler_emission"): appends n fluid particles (positions, velocities n x 3, mass
+  // per particle or null: the scene's particle mass; with heat: enthalpy [J/kg] and material id
+  // each) into the reserved capacity; returns how many fitted. events() lists what the run
+  // reported, in order; emitted() counts appended particles.
+  virtual uint32_t emit(uint32_t n, const float* positions, const float* velocities, const float* mass,
+                        const float* enthalpy, const uint8_t* material) = 0;
+  virtual std::vector<SolverEvent> events() const = 0;
+  virtual uint64_t emitted() const = 0;
+  virtual std::vector<std::pair<std::string, double>> pool_stats() const = 0;
+
   virtual std::string backend() const = 0;
   virtual std::string device_name() const = 0;
   virtual int threads() const = 0;
   virtual const SolverConfig& config() const = 0;
+
+ protected:
+  [[noreturn]] static void no_heat(const char* what) {
+    throw SolverError(std::string(what) + ": this scene has no heat (add a thermal section)");
+  }
 };
 
 struct InitialParticles {
@@ -88,6 +128,7 @@ struct InitialParticles {
   const float* velocities;  // n x 3 or null
   const uint8_t* kinds;     // n
   uint32_t n;
+  const ThermalSetup* thermal = nullptr;  // null: no heat
 };
 
 std::unique_ptr<SolverBase> make_cpu_solver(const SolverConfig& c, const InitialParticles& p, int threads);

@@ -1,0 +1,238 @@
+// The weld-pool passes of a scene (issue 3, part B), run by the Solver at fixed points of its
+// step: solid state and clusters after the density pass, surface forces and implicit viscosity
+// in the non-pressure forces, hold / rigid motion after the pressure solve. Buffers exist only
+// for the passes the scene enables; the physics lives in one file per method:
+//   surface/SurfaceTension_Akinci2013.h, surface/Marangoni.h, viscosity/Viscosity_Weiler2018.h,
+//   solid/RigidClusters.h.
+#pragma once
+#include <cmath>
+#include <string>
+
+#include "weldsph/core/Config.h"
+#include "weldsph/heat/Enthalpy.h"
+#include "weldsph/heat/MaterialLookup.h"
+#include "weldsph/solid/RigidClusters.h"
+#include "weldsph/solver/Buffers.h"
+#include "weldsph/surface/Marangoni.h"
+#include "weldsph/surface/SurfaceTension_Akinci2013.h"
+#include "weldsph/viscosity/Viscosity_Weiler2018.h"
+
+namespace weldsph {
+
+// What the pool passes read and write of the solver's state, for one call.
+struct PoolContext {
+  UniformGrid grid;
+  SphKernel kernel;
+  const uint32_t* cell_start;
+  Vec4* pos;
+  Vec4* vel;
+  Vec4* accel;
+  const float* density;
+  uint8_t* flags;
+  const uint32_t* id;
+  uint32_t n_fluid;
+  uint32_t n_live;          // fluid + boundary
+  float dt;
+  // thermal group (null without heat)
+  MaterialLookup tables;    // head null without heat
+  const float* temperature;
+  const float* enthalpy;
+  const uint8_t* phase;
+  const uint8_t* material;
+};
+
+// gamma(T) and d gamma/dT per particle from the material tables.
+struct SurfaceProperties {
+  MaterialLookup tables;
+  const float* temperature;
+  const uint8_t* material;
+  float* gamma;
+  float* slope;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    const int m = material[i];
+    gamma[i] = tables.by_t(m, kColSurfaceTension, temperature[i]);
+    slope[i] = tables.head[m].gamma_slope;
+  }
+};
+
+// mu(f(h)) per particle from the material tables, or one value.
+struct ViscosityField {
+  MaterialLookup tables;
+  const float* enthalpy;
+  const uint8_t* material;
+  float mu0;
+  float* mu;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    mu[i] = enthalpy ? tables.by_h(material[i], kColViscosity, enthalpy[i]) : mu0;
+  }
+};
+
+// Solid flag of fluid particles from the phase (the phase pass owns the phase).
+struct SolidFromPhase {
+  const uint8_t* phase;
+  uint8_t* flags;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    uint8_t f = flags[i];
+    f = phase[i] == kPhaseSolid ? uint8_t(f | kFlagSolid) : uint8_t(f & ~kFlagSolid);
+    flags[i] = f;
+  }
+};
+
+template <class B>
+class PoolPhysics {
+ public:
+  struct Report {
+    int viscosity_iterations = 0;
+    double viscosity_residual = 0.0;
+    int64_t viscosity_iterations_total = 0;
+    int cluster_iterations = 0;
+    uint32_t detached_particles = 0;
+  };
+
+  void allocate(B* be, const SolverConfig& cfg, uint32_t capacity, bool heat) {
+    be_ = be;
+    cfg_ = cfg;
+    const size_t n = capacity;
+    if (cfg.surface_tension || cfg.marangoni) normal_ = Buffer<B, Vec4>(be, n);
+    if (heat && (cfg.surface_tension || cfg.marangoni)) {
+      gamma_ = Buffer<B, float>(be, n);
+      slope_ = Buffer<B, float>(be, n);
+    }
+    if (cfg.viscosity_implicit) {
+      mu_ = Buffer<B, float>(be, n);
+      b_ = Buffer<B, Vec4>(be, n);
+      r_ = Buffer<B, Vec4>(be, n);
+      z_ = Buffer<B, Vec4>(be, n);
+      p_ = Buffer<B, Vec4>(be, n);
+      q_ = Buffer<B, Vec4>(be, n);
+      inv_a_ = Buffer<B, Vec4>(be, n);
+      inv_b_ = Buffer<B, Vec4>(be, n);
+    }
+    if (cfg.rigid_clusters) {
+      label_ = Buffer<B, uint32_t>(be, n);
+      slot_of_id_ = Buffer<B, uint32_t>(be, n);
+      for (auto* s : {&c0_, &c1_, &c2_, &c3_, &c4_}) *s = Buffer<B, Vec4>(be, n);
+    }
+  }
+
+  bool tables_on(const PoolContext& c) const { return c.tables.head && c.temperature && !gamma_.empty(); }
+
+  void surface_prepare(const PoolContext& c) {
+    be_->for_each(c.n_fluid, SurfaceNormals_Akinci2013{c.grid, c.kernel, c.cell_start, c.pos, c.density,
+                                                       normal_.get()});
+    if (tables_on(c))
+      be_->for_each(c.n_fluid, SurfaceProperties{c.tables, c.temperature, c.material, gamma_.get(), slope_.get()});
+  }
+
+  bool surface_forces_on() const { return cfg_.surface_tension || cfg_.marangoni; }
+  bool solid_on() const { return cfg_.solid_hold || cfg_.rigid_clusters; }
+  const Report& report() const { return report_; }
+
+  // ---- after the density pass: which solid particles are held ------------------------------
+  void solid_state(const PoolContext& c) {
+    if (c.phase) be_->for_each(c.n_fluid, SolidFromPhase{c.phase, c.flags});
+  }
+
+  void clusters(const PoolContext& c) {
+    if (!cfg_.rigid_clusters) {
+      be_->for_each(c.n_fluid, HoldAllSolid{c.flags});
+      return;
+    }
+    const float link = fminf(cfg_.cluster_link * cfg_.spacing, c.kernel.h);
+    const float link2 = link * link;
+    be_->for_each(c.n_fluid, InverseIds{c.id, slot_of_id_.get()});
+    be_->for_each(c.n_fluid, ClusterLabelInit{c.grid, c.kernel, c.cell_start, c.pos, c.id, c.flags, link2,
+                                              label_.get()});
+    const ClusterLabelPropagate prop{c.grid, c.kernel, c.cell_start, c.pos, slot_of_id_.get(), link2, label_.get()};
+    int it = 0;
+    while (true) {
+      const CountAccum changed = be_->template reduce<CountAccum>(c.n_fluid, prop);
+      ++it;
+      if (changed.n == 0) break;
+      if (it >= cfg_.cluster_max_iterations)
+        throw SolverError("rigid clusters: label propagation did not converge in " +
+                          std::to_string(cfg_.cluster_max_iterations) + " sweeps");
+    }
+    report_.cluster_iterations = it;
+    report_.detached_particles = be_->template reduce<CountAccum>(c.n_fluid, ClusterFlags{label_.get(), c.flags}).n;
+  }
+
+  // ---- non-pressure forces: accel += surface tension, accel += Marangoni ------------------
+  void surface_tension(const PoolContext& c) {
+    surface_prepare(c);
+    be_->for_each(c.n_fluid, SurfaceTension_Akinci2013{c.grid, c.kernel, c.cell_start, c.pos, c.density,
+                                                       normal_.get(), tables_on(c) ? gamma_.get() : nullptr,
+                                                       cfg_.surface_tension_coefficient, cfg_.rest_density,
+                                                       cfg_.adhesion, c.accel});
+  }
+
+  void marangoni(const PoolContext& c) {
+    if (!c.temperature) return;  // no temperature field: no gradient to drive it
+    if (!cfg_.surface_tension) surface_prepare(c);
+    be_->for_each(c.n_fluid, Marangoni{c.grid, c.kernel, c.cell_start, c.pos, c.density, normal_.get(),
+                                       c.temperature, tables_on(c) ? slope_.get() : nullptr,
+                                       cfg_.surface_tension_slope, c.accel});
+  }
+
+  // ---- implicit viscosity on the velocities (after the explicit forces are applied) ---------
+  void implicit_viscosity(const PoolContext& c) {
+    const uint32_t n = c.n_fluid;
+    if (n == 0) return;
+    be_->for_each(n, ViscosityField{c.tables, c.tables.head ? c.enthalpy : nullptr, c.material,
+                                    cfg_.dynamic_viscosity, mu_.get()});
+    const WeilerOperator op{c.grid, c.kernel, c.cell_start, c.pos, c.density, mu_.get(), c.flags,
+                            cfg_.rest_density, c.dt, n};
+    be_->for_each(n, WeilerPreconditioner{op, inv_a_.get(), inv_b_.get()});
+    be_->copy_on_device(b_.get(), c.vel, size_t(n) * sizeof(Vec4));
+    DotAccum d = be_->template reduce<DotAccum>(
+        n, WeilerInitResidual{op, b_.get(), c.vel, inv_a_.get(), inv_b_.get(), r_.get(), z_.get(), p_.get()});
+    double rz = d.a;
+    const double bb = d.b;
+    const double tol2 = double(cfg_.viscosity_tolerance) * cfg_.viscosity_tolerance * (bb > 0.0 ? bb : 1.0);
+    int it = 0;
+    double rr = bb;
+    while (it < cfg_.viscosity_max_iterations && rz > 0.0) {
+      const DotAccum pq = be_->template reduce<DotAccum>(n, WeilerApply{op, p_.get(), q_.get()});
+      if (!(pq.a > 0.0)) break;
+      const float alpha = static_cast<float>(rz / pq.a);
+      d = be_->template reduce<DotAccum>(
+          n, WeilerUpdate{alpha, p_.get(), q_.get(), inv_a_.get(), inv_b_.get(), c.vel, r_.get(), z_.get()});
+      ++it;
+      rr = d.b;
+      if (!std::isfinite(rr)) break;  // the checks pass names the particle
+      if (rr <= tol2) break;
+      const float beta = static_cast<float>(d.a / rz);
+      rz = d.a;
+      be_->for_each(n, WeilerDirection{beta, z_.get(), p_.get()});
+    }
+    report_.viscosity_iterations = it;
+    report_.viscosity_iterations_total += it;
+    report_.viscosity_residual = bb > 0.0 ? std::sqrt(rr / bb) : 0.0;
+  }
+
+  // ---- after the pressure solve: held particles stop, detached clusters move rigidly --------
+  void hold_and_rigid(const PoolContext& c) {
+    be_->for_each(c.n_fluid, SolidHold{c.flags, c.vel, nullptr});
+    if (!cfg_.rigid_clusters || report_.detached_particles == 0) return;
+    const uint32_t n = c.n_fluid;
+    for (auto* s : {&c0_, &c1_, &c2_, &c3_, &c4_}) be_->fill_bytes(s->get(), 0, size_t(n) * sizeof(Vec4));
+    const ClusterTable t{c0_.get(), c1_.get(), c2_.get(), c3_.get(), c4_.get()};
+    be_->for_each(n, ClusterMoments{c.pos, c.vel, label_.get(), slot_of_id_.get(), t});
+    const float own = cfg_.spacing * cfg_.spacing / 6.0f;  // a cube of side s about its centre
+    be_->for_each(n, ClusterAngular{c.pos, c.vel, label_.get(), slot_of_id_.get(), t, own});
+    be_->for_each(n, ClusterSolve{label_.get(), c.id, t});
+    be_->for_each(n, ClusterVelocity{c.pos, c.vel, label_.get(), slot_of_id_.get(), t});
+  }
+
+ private:
+  B* be_ = nullptr;
+  SolverConfig cfg_;
+  Report report_;
+  Buffer<B, Vec4> normal_;
+  Buffer<B, float> gamma_, slope_, mu_;
+  Buffer<B, Vec4> b_, r_, z_, p_, q_, inv_a_, inv_b_;
+  Buffer<B, uint32_t> label_, slot_of_id_;
+  Buffer<B, Vec4> c0_, c1_, c2_, c3_, c4_;
+};
+
+}  // namespace weldsph
