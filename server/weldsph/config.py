@@ -55,7 +55,8 @@ class Settings:
     solver_threads: int = 1              # CPU threads per session's solver (many sessions/box)
     snapshot_hz: float = 30.0            # snapshot publication rate per session
     metrics_hz: float = 2.0              # metrics publication rate per session
-    key_frame_interval_s: float = 2.0    # a full key frame this often, so any stream self-heals
+    key_frame_interval_s: float = 10.0   # a full key frame at least this often (streams also
+                                         # resync on demand through the key-frame queryable)
     torch_delay_s: float = 0.02          # playout delay for torch-pose interpolation
 
     # gateway limits

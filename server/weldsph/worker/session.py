@@ -42,7 +42,7 @@ class Command:
 class Session(threading.Thread):
     def __init__(self, session_id: str, spec: dict, params: dict | None, *, backend: str,
                  publish, snapshot_hz: float = 30.0, metrics_hz: float = 2.0,
-                 key_frame_interval_s: float = 2.0, torch_delay_s: float = 0.02,
+                 key_frame_interval_s: float = 10.0, torch_delay_s: float = 0.02,
                  on_end=None, worker_id: str = "", threads: int | None = 1):
         super().__init__(name=f"session-{session_id}", daemon=True)
         self.id = session_id
@@ -158,6 +158,9 @@ class Session(threading.Thread):
             if a == "pause":
                 self.running = False
             elif a == "resume":
+                if not self.running:     # the RTF window starts again (a pause is not slowness)
+                    self._stats.clear()
+                    self._stats.append((time.time(), self.adapter.time, self.steps, 0.0))
                 self.running = True
             elif a == "reset":
                 with self._lock:
