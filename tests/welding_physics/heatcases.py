@@ -79,11 +79,22 @@ def neumann_lambda(stefan: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def rosenthal_thick_plate(xi, y, z, power, speed, T0):
+def rosenthal_thick_plate(xi, y, z, power, speed, T0, thickness=None, width=None, images=3):
     """Quasi-steady temperature of a point source `power` moving at `speed` along +x on the
-    surface of a semi-infinite body: T0 + Q/(2 pi k R) exp(-v (xi + R) / (2 alpha))."""
-    R = np.sqrt(xi * xi + y * y + z * z)
-    return T0 + power / (2.0 * math.pi * K * R) * np.exp(-speed * (xi + R) / (2.0 * ALPHA))
+    surface (z = 0, body below) of a semi-infinite body: T0 + Q/(2 pi k R) exp(-v (xi + R) / (2 alpha)).
+    With `thickness` (insulated bottom at z = -H) and `width` (insulated sides at y = +-W/2, the
+    source on the mid-line), the images at z = 2 i H and y = j W make it the plate's solution."""
+    xi, y, z = (np.asarray(a, float) for a in (xi, y, z))
+    ni = images if thickness else 0
+    nj = images if width else 0
+    rise = np.zeros_like(xi)
+    for i in range(-ni, ni + 1):
+        for j in range(-nj, nj + 1):
+            zz = z - 2.0 * i * (thickness or 0.0)
+            yy = y - j * (width or 0.0)
+            R = np.sqrt(xi * xi + yy * yy + zz * zz)
+            rise += power / (2.0 * math.pi * K * R) * np.exp(-speed * (xi + R) / (2.0 * ALPHA))
+    return T0 + rise
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,108 @@
+"""The Goldak arc source on the device: per-particle power as the numpy reference
+(weldsph.welding.goldak), absorbed power = eta U I exactly, energy balance over a weld
+(insulated block, no losses: enthalpy gained = absorbed energy = eta U I t within 1 %)."""
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from weldsph.solver import Body, Simulation
+from weldsph.welding.goldak import GoldakParams, arc_attachment, goldak_particle_power
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from heatcases import heat_scene  # noqa: E402
+
+S = 1e-3
+
+
+def block_sim(backend, arc=True, material="mild_steel", size=(0.02, 0.012, 0.006), **thermal):
+    bodies = [Body.box("fluid", [0, 0, 0], list(size), S, name="block")]
+    th = {"material": material, "arc": arc, **thermal}
+    lo, hi = [-2 * S] * 3, [size[0] + 2 * S, size[1] + 2 * S, size[2] + 0.01]
+    return Simulation(heat_scene(bodies, S, th, lo, hi, dt_max=0.01), backend=backend, threads=1)
+
+
+def test_particle_power_matches_the_numpy_reference(backend):
+    sim = block_sim(backend)
+    g = GoldakParams(a=3e-3, b=2e-3, c_f=3e-3, c_r=6e-3, f_f=2 / 3, f_r=4 / 3)
+    sim.set_process(current=150.0, voltage=20.0, efficiency=0.8, goldak=g)
+    tip, axis, travel = np.array([0.0081, 0.0063, 0.009]), np.array([0.2, 0.0, -1.0]), np.array([1.0, 0.1, 0.0])
+    axis = axis / np.linalg.norm(axis)
+    sim.set_torch(tip, axis, True, travel=travel)
+    x0 = sim.get("position").astype(np.float64)
+    sim.advance(1e-3)                       # one heat step from a uniform field: conduction adds 0
+    assert sim.arc_power_absorbed() == pytest.approx(2400.0, rel=1e-12)
+    volume = sim.stats()["particle_mass"] / 1000.0     # V = m / rho0 of the lattice
+    rate = sim.get("heat_rate").astype(np.float64)
+    power = rate * 7850.0 * volume
+    origin = arc_attachment(tip, axis, x0, S)
+    ref = goldak_particle_power(x0, volume, g, 2400.0, origin, axis, travel)
+    st = sim.thermal_stats()
+    assert np.allclose([st["arc_origin_x"], st["arc_origin_y"], st["arc_origin_z"]], origin, atol=1e-6)
+    print(f"\nGoldak on {np.count_nonzero(ref)} particles: sum {power.sum():.4f} W (reference {ref.sum():.4f} W), "
+          f"max |P - P_ref| {np.abs(power - ref).max():.2e} W of peak {ref.max():.3f} W [{backend}]")
+    assert power.sum() == pytest.approx(2400.0, rel=1e-4)
+    assert np.abs(power - ref).max() < 1e-4 * ref.max() + 1e-6
+    assert np.count_nonzero(power) == np.count_nonzero(ref)
+
+
+def test_weld_energy_balance(backend):
+    """A bead along an insulated block (no losses): it melts, and the total enthalpy rises by
+    exactly what the arc absorbed, eta U I t."""
+    sim = block_sim(backend, size=(0.024, 0.012, 0.008))
+    sim.set_process(current=180.0, voltage=22.0, efficiency=0.8)       # 3168 W
+    q = 180.0 * 22.0 * 0.8
+    e0 = sim.energy()
+    t0 = time.perf_counter()
+    dt, v, duration = 0.01, 0.01, 1.5                                   # 10 mm/s for 1.5 s
+    for k in range(int(round(duration / dt))):
+        t = k * dt
+        sim.set_torch([0.004 + v * t, 0.006, 0.011], [0, 0, -1], True)
+        sim.advance(dt)
+    wall = time.perf_counter() - t0
+    gained = sim.energy() - e0
+    absorbed = sim.arc_energy_absorbed()
+    nominal = q * duration
+    liquid = int(np.count_nonzero(sim.get("phase") == 2))
+    print(f"\narc energy balance: nominal {nominal:.1f} J, absorbed {absorbed:.1f} J, enthalpy gained "
+          f"{gained:.1f} J ({(gained - nominal) / nominal * 100:+.3f} %), {liquid} liquid particles, "
+          f"T max {sim.get('temperature').max():.0f} K, run time {wall:.2f} s [{backend}]")
+    assert absorbed == pytest.approx(nominal, rel=1e-9)
+    assert gained == pytest.approx(nominal, rel=0.01)
+    assert liquid > 10
+
+
+def test_arc_off_or_missing_deposits_nothing(backend):
+    sim = block_sim(backend)
+    sim.set_process(current=150.0, voltage=20.0, efficiency=0.8)
+    e0 = sim.energy()
+    sim.set_torch([0.01, 0.006, 0.02], [0, 0, -1], False)                 # arc off
+    sim.advance(0.05)
+    assert sim.arc_power_absorbed() == 0.0
+    sim.set_torch([0.08, 0.006, 0.02], [0, 0, -1], True)                  # beside the work
+    sim.advance(0.05)
+    assert sim.arc_power_absorbed() == 0.0 and sim.thermal_stats()["arc_hit"] == 0.0
+    sim.set_torch([0.01, 0.006, 0.05], [0, 0, -1], True)                  # 44 mm above: beyond reach
+    sim.advance(0.05)
+    assert sim.arc_power_absorbed() == 0.0
+    assert sim.arc_energy_absorbed() == 0.0
+    assert sim.energy() == pytest.approx(e0, rel=1e-6, abs=1e-6)
+    sim.set_torch([0.01, 0.006, 0.01], [0, 0, -1], True)
+    sim.advance(0.05)
+    assert sim.arc_power_absorbed() == pytest.approx(2400.0)
+
+
+def test_snapshot_fields(backend):
+    sim = block_sim(backend)
+    sim.set_process(current=200.0, voltage=25.0, efficiency=0.8)
+    sim.set_torch([0.01, 0.006, 0.008], [0, 0, -1], True)
+    sim.advance(0.3)
+    t16, phase = sim.export_snapshot_fields()
+    T, ph = sim.get("temperature"), sim.get("phase")
+    assert t16.dtype == np.uint16 and phase.dtype == np.uint8 and len(t16) == len(T)
+    assert np.abs(t16.astype(float) - T).max() <= 0.5 + 1e-3
+    assert np.array_equal(phase, ph) and ph.max() == 2
+    assert len(sim.export_quantized(sim.scene.domain.min, sim.scene.domain.max)) == len(t16)
