@@ -46,6 +46,17 @@ def cmd_worker(args) -> int:
     return 0
 
 
+def _die_with_parent() -> None:
+    """In the child: ask Linux to SIGTERM it when its parent dies, so a killed `serve` (or a test
+    run cut short) leaves no orphan worker holding CPU and ports."""
+    import ctypes
+    import signal
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
 def cmd_serve(args) -> int:
     """Worker and gateway as two processes on the embedded default; stops both on exit."""
     import subprocess
@@ -55,7 +66,7 @@ def cmd_serve(args) -> int:
                         ("--capacity", args.capacity)):
         if value is not None:
             cmd += [flag, str(value)]
-    worker = subprocess.Popen(cmd)
+    worker = subprocess.Popen(cmd, preexec_fn=_die_with_parent)
     try:
         from weldsph.gateway.server import run_gateway
         _logging(args.log_level)
