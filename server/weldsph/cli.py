@@ -90,6 +90,11 @@ def cmd_demo(args) -> int:
     return demo_main([])
 
 
+def cmd_scenario(args) -> int:
+    from weldsph.scenarios.runner import run_from_args
+    return run_from_args(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="weldsph")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -103,6 +108,11 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=doc)
         _service_args(p)
         p.set_defaults(func=fn)
+    p = sub.add_parser("scenario", help="welding scenarios headless (weldsph.scenarios.runner)")
+    ssub = p.add_subparsers(dest="scenario_command", required=True)
+    from weldsph.scenarios.runner import add_run_arguments
+    add_run_arguments(ssub.add_parser("run", help="run a scenario: snapshots + summary.json"))
+    p.set_defaults(func=cmd_scenario)
     p = sub.add_parser("console", help="interactive Python console bound to a live session")
     p.add_argument("--session", required=True, help="session id")
     p.add_argument("--url", default=None, help="gateway URL (default http://127.0.0.1:8000)")

@@ -3,6 +3,7 @@
     python -m weldsph.scenarios list
     python -m weldsph.scenarios show bars [--coarse] [--spacing 0.5e-3]
     python -m weldsph.scenarios export bars out/bars_setup [--coarse]   # VTU of bodies + torch path
+    python -m weldsph.scenarios run bars [--coarse] [--out DIR] [--backend cpu]  # headless weld (runner.py)
 """
 
 from __future__ import annotations
@@ -44,6 +45,8 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="built-in scenario names")
+    from .runner import add_run_arguments, run_from_args
+    add_run_arguments(sub.add_parser("run", help="run a scenario headless: snapshots + summary.json"))
     for name in ("show", "export"):
         p = sub.add_parser(name)
         p.add_argument("scenario", help="built-in name or .toml path")
@@ -55,6 +58,8 @@ def main(argv=None) -> int:
     if args.cmd == "list":
         print("\n".join(list_scenarios()))
         return 0
+    if args.cmd == "run":
+        return run_from_args(args)
     try:
         built = load_scenario(args.scenario, spacing=args.spacing, coarse=args.coarse).build()
     except ScenarioError as exc:
