@@ -23,6 +23,10 @@
 
 namespace weldsph {
 
+// Neighbours are counted inside 0.95 h: lattice neighbours at exactly h (2 s for h = 2 s) would
+// otherwise count or not by float rounding of their distance.
+constexpr float kCountRadius = 0.95f;
+
 struct ConductionSupport {
   UniformGrid grid;
   SphKernel kernel;
@@ -31,14 +35,15 @@ struct ConductionSupport {
   const float* conductivity;
   float volume;
   float* gamma;          // written: 0 for insulated particles
-  uint16_t* neighbours;  // written: every live neighbour, itself included
+  uint16_t* neighbours;  // written: live neighbours closer than kCountRadius h, itself included
 
   WELDSPH_HD void operator()(uint32_t i) const {
     const Vec3 xi = xyz(pos[i]);
     float g = 0.0f;
     uint32_t count = 0;
+    const float count_r2 = kCountRadius * kCountRadius * kernel.h2;
     auto add = [&](uint32_t j, const Vec4&, Vec3, float r2) {
-      ++count;
+      if (r2 < count_r2) ++count;
       if (conductivity[j] > 0.0f) g += kernel.W(sqrtf(r2));
     };
     for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, add, add);
@@ -102,8 +107,10 @@ struct ConductionLattice {
         for (int k = -r; k <= r; ++k) {
           const double d2 = spacing * spacing * double(i * i + j * j + k * k);
           if (!(d2 < h2)) continue;
-          ++L.interior_count;
-          if (k <= 0) ++L.face_count;
+          if (d2 < double(kCountRadius) * kCountRadius * h2) {
+            ++L.interior_count;
+            if (k <= 0) ++L.face_count;
+          }
           if (i == 0 && j == 0 && k == 0) continue;
           const float rr = static_cast<float>(std::sqrt(d2));
           L.sum_abs_f += std::fabs(double(kernel.grad_factor(rr)) * d2 / (d2 + eta2));
