@@ -53,6 +53,8 @@ class Settings:
     worker_capacity: int = 32            # sessions one worker hosts at once
     backend: str = "auto"                # solver backend for the worker's sessions
     solver_threads: int = 1              # CPU threads per session's solver (many sessions/box)
+    session_threads: int = 0             # threads ticking the sessions: 0 = one per CPU core,
+                                         # N = N threads, -1 = one thread per session
     snapshot_hz: float = 30.0            # snapshot publication rate per session
     metrics_hz: float = 2.0              # metrics publication rate per session
     key_frame_interval_s: float = 10.0   # a full key frame at least this often (streams also
@@ -96,6 +98,7 @@ class Settings:
             worker_capacity=_env("WELDSPH_WORKER_CAPACITY", 32, int),
             backend=_env("WELDSPH_BACKEND", "auto"),
             solver_threads=_env("WELDSPH_SOLVER_THREADS", 1, int),
+            session_threads=_env("WELDSPH_SESSION_THREADS", 0, int),
             snapshot_hz=_env("WELDSPH_SNAPSHOT_HZ", 30.0, float),
         )
         values.update({k: v for k, v in overrides.items() if v is not None})

@@ -21,6 +21,7 @@ from weldsph.bus import keys
 from weldsph.bus.messages import BusError, error, frame_attachment, ok, pack, unpack
 from weldsph.config import Settings, zenoh_config
 
+from .runner import SessionPool, ThreadPerSession
 from .session import Session
 from .solver_adapter import ScenarioError
 from .torch import TorchPose
@@ -65,6 +66,8 @@ class Worker:
         self.ended: dict[str, dict] = {}       # results of sessions that ended on their own
         self._lock = threading.Lock()
         self.z: zenoh.Session | None = None
+        self.runner = (SessionPool(settings.session_threads or None)
+                       if settings.session_threads >= 0 else ThreadPerSession())
 
     # ----------------------------------------------------------------------------- lifecycle
     def start(self) -> "Worker":
@@ -84,6 +87,7 @@ class Worker:
             sess.stop("worker_shutdown", "the worker is shutting down")
         for sess in sessions:
             sess.join(timeout=5)
+        self.runner.close()
         if self.z is not None:
             try:
                 self._token.undeclare()
@@ -142,7 +146,7 @@ class Worker:
                               snapshot_hz=s.snapshot_hz, metrics_hz=s.metrics_hz,
                               key_frame_interval_s=s.key_frame_interval_s,
                               torch_delay_s=s.torch_delay_s, on_end=self._on_session_end,
-                              worker_id=self.id, threads=s.solver_threads)
+                              worker_id=self.id, threads=s.solver_threads, runner=self.runner)
         except (ScenarioError, SolverError, ValueError) as exc:
             raise BusError("bad_scenario", str(exc)) from None
         ports = SessionPorts(self.z, session, self)

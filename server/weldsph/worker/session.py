@@ -19,6 +19,7 @@ import time
 import traceback
 
 from .solver_adapter import SolverAdapter
+from .runner import ThreadPerSession
 from .torch import TorchPose, TorchTrack
 
 log = logging.getLogger("weldsph.worker.session")
@@ -39,18 +40,23 @@ class Command:
         self.action, self.args, self.done = action, args, done
 
 
-class Session(threading.Thread):
+class _Stopped(Exception):
+    pass
+
+
+class Session:
     def __init__(self, session_id: str, spec: dict, params: dict | None, *, backend: str,
                  publish, snapshot_hz: float = 30.0, metrics_hz: float = 2.0,
                  key_frame_interval_s: float = 10.0, torch_delay_s: float = 0.02,
-                 on_end=None, worker_id: str = "", threads: int | None = 1):
-        super().__init__(name=f"session-{session_id}", daemon=True)
+                 on_end=None, worker_id: str = "", threads: int | None = 1, runner=None):
         self.id = session_id
+        self.runner = runner
+        self._finished = threading.Event()
         self.worker_id = worker_id
         self.spec = spec
         self.publish = publish          # publish(kind, payload, key=, frame=, base=)
         self.on_end = on_end
-        self.tick = 1.0 / snapshot_hz
+        self.tick_s = 1.0 / snapshot_hz
         self.metrics_period = 1.0 / metrics_hz
         self.key_interval = key_frame_interval_s
         self.commands: queue.SimpleQueue[Command] = queue.SimpleQueue()
@@ -91,7 +97,7 @@ class Session(threading.Thread):
     def _new_encoder(self):
         from weldsph.protocol import SnapshotEncoder
         self.encoder = SnapshotEncoder(self.adapter.box_lo, self.adapter.box_hi,
-                                       key_interval=max(1, round(self.key_interval / self.tick)))
+                                       key_interval=max(1, round(self.key_interval / self.tick_s)))
         self._need_key = True
 
     def key_frame(self) -> tuple[bytes, int]:
@@ -193,32 +199,79 @@ class Session(threading.Thread):
         except ValueError as exc:
             cmd.done({"ok": False, "code": "bad_request", "message": str(exc)})
 
-    # ----------------------------------------------------------------------------- loop
-    def run(self) -> None:
+    # ----------------------------------------------------------------------------- ticks
+    def start(self) -> None:
+        """Hand the session to its runner (the worker's pool, or a thread of its own)."""
+        self.state = "running"
+        self._anchor = (time.time(), self.adapter.time)
+        self._was_running = True
+        self._next_metrics = time.monotonic()
+        self._stats.append((time.time(), self.adapter.time, self.steps, 0.0))
+        (self.runner or ThreadPerSession()).add(self)
+
+    def is_alive(self) -> bool:
+        return not self._finished.is_set()
+
+    def join(self, timeout: float | None = None) -> None:
+        self._finished.wait(timeout)
+
+    def tick(self, budget: float) -> float | None:
+        """One tick: inputs, real-time advance within `budget` s, a frame, metrics.
+
+        Returns the monotonic time of the next tick, or None once the session has ended.
+        """
         from weldsph.solver import SolverError
+        started = time.monotonic()
         try:
-            self._loop()
+            if self._halt.is_set():
+                raise _Stopped()
+            self._drain_inputs()
+            now = time.time()
+            if self.running and not self._was_running:
+                self._anchor = (now, self.adapter.time)       # resume: no catch-up
+            self._was_running = self.running
+            if self.running:
+                wall0, sim0 = self._anchor
+                lag = sim0 + (now - wall0) - self.adapter.time
+                if lag > MAX_LAG_S:       # cannot keep up: forget the debt, report the RTF
+                    self._anchor = (now, self.adapter.time)
+                    lag = self.tick_s
+                if lag > 0:
+                    self._advance(lag, deadline=time.perf_counter() + budget)
+            self._publish_frame(time.time())
+            mono = time.monotonic()
+            if mono >= self._next_metrics:
+                self.last_metrics = self.metrics()
+                self.publish("metrics", self.last_metrics)
+                self._next_metrics = mono + self.metrics_period
+            return started + self.tick_s
+        except _Stopped:
+            pass
         except SolverError as exc:
             self.stop("solver_error", str(exc))
         except Exception as exc:  # the session ends; the worker and other sessions go on
             log.error("session %s crashed:\n%s", self.id, traceback.format_exc())
             self.stop("internal_error", f"{type(exc).__name__}: {exc}")
-        finally:
-            self.state = "ended"
-            if self.end_reason is None:
-                self.end_reason = "stopped"
-            while True:  # answer any command still queued
-                try:
-                    self.commands.get_nowait().done(
-                        {"ok": False, "code": "ended", "message": "session ended"})
-                except queue.Empty:
-                    break
+        self._finish()
+        return None
+
+    def _finish(self) -> None:
+        self.state = "ended"
+        if self.end_reason is None:
+            self.end_reason = "stopped"
+        while True:  # answer any command still queued
             try:
-                self.publish("event", {"event": "ended", "reason": self.end_reason,
-                                       "message": self.end_message, "results": self.results()})
-            finally:
-                if self.on_end:
-                    self.on_end(self)
+                self.commands.get_nowait().done(
+                    {"ok": False, "code": "ended", "message": "session ended"})
+            except queue.Empty:
+                break
+        try:
+            self.publish("event", {"event": "ended", "reason": self.end_reason,
+                                   "message": self.end_message, "results": self.results()})
+        finally:
+            self._finished.set()
+            if self.on_end:
+                self.on_end(self)
 
     def _drain_inputs(self) -> None:
         while self._torch_in:
@@ -228,40 +281,6 @@ class Session(threading.Thread):
                 self._run_command(self.commands.get_nowait())
             except queue.Empty:
                 break
-
-    def _loop(self) -> None:
-        self.state = "running"
-        anchor_wall, anchor_sim = time.time(), self.adapter.time
-        was_running = True
-        next_tick = time.monotonic()
-        next_metrics = time.monotonic()
-        self._stats.append((time.time(), self.adapter.time, self.steps, 0.0))
-        while not self._halt.is_set():
-            self._drain_inputs()
-            now = time.time()
-            if self.running and not was_running:
-                anchor_wall, anchor_sim = now, self.adapter.time   # resume: no catch-up
-            was_running = self.running
-            if self.running:
-                target = anchor_sim + (now - anchor_wall)
-                lag = target - self.adapter.time
-                if lag > MAX_LAG_S:       # cannot keep up: forget the debt, report the RTF
-                    anchor_wall, anchor_sim = now, self.adapter.time
-                    lag = self.tick
-                if lag > 0:
-                    self._advance(lag, deadline=time.perf_counter() + 0.9 * self.tick)
-            self._publish_frame(time.time())
-            mono = time.monotonic()
-            if mono >= next_metrics:
-                self.last_metrics = self.metrics()
-                self.publish("metrics", self.last_metrics)
-                next_metrics = mono + self.metrics_period
-            next_tick += self.tick
-            delay = next_tick - time.monotonic()
-            if delay > 0:
-                self._halt.wait(delay)
-            else:
-                next_tick = time.monotonic()      # overran: start the next tick now
 
     def _advance(self, duration: float, deadline: float) -> None:
         """Advance by up to `duration` in slices, the interpolated torch pose applied before each.
