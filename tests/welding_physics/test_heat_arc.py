@@ -106,3 +106,24 @@ def test_snapshot_fields(backend):
     assert np.abs(t16.astype(float) - T).max() <= 0.5 + 1e-3
     assert np.array_equal(phase, ph) and ph.max() == 2
     assert len(sim.export_quantized(sim.scene.domain.min, sim.scene.domain.max)) == len(t16)
+
+
+def test_cuda_matches_cpu():
+    """The same weld on both backends: temperatures agree (float rounding and reduction order)."""
+    from weldsph.solver import available_backends
+    if "cuda" not in available_backends():
+        from weldsph import _core
+        pytest.skip(f"needs a CUDA device: {_core.cuda_unavailable_reason() or 'no CUDA device'}")
+    out = {}
+    for backend in ("cpu", "cuda"):
+        sim = block_sim(backend, radiation=True, convection_coefficient=20.0)
+        sim.set_process(current=180.0, voltage=22.0, efficiency=0.8)
+        for k in range(30):
+            sim.set_torch([0.005 + 0.01 * k * 0.01, 0.006, 0.009], [0, 0, -1], True)
+            sim.advance(0.01)
+        out[backend] = (sim.get("temperature"), sim.energy(), sim.arc_energy_absorbed())
+    dT = np.abs(out["cpu"][0] - out["cuda"][0]).max()
+    print(f"\nCPU vs CUDA: max |dT| {dT:.3e} K, energy {out['cpu'][1]:.3f} vs {out['cuda'][1]:.3f} J")
+    assert dT < 1.0
+    assert out["cuda"][1] == pytest.approx(out["cpu"][1], rel=1e-4)
+    assert out["cuda"][2] == pytest.approx(out["cpu"][2], rel=1e-12)

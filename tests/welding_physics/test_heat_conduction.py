@@ -165,3 +165,24 @@ def test_bad_thermal_input_is_refused(backend, tmp_path):
     with pytest.raises(RuntimeError, match="finite"):
         sim.set_torch([0, math.nan, 0.01])
     sim.step(1)   # still usable after refused input
+
+
+def test_thermal_section_round_trips_through_files(tmp_path):
+    from weldsph.solver import load_scene
+    s = 1e-3
+    bodies = [Body.box("fluid", [0, 0, 0], [0.004, 0.004, 0.004], s, name="part"),
+              Body.box("boundary", [-0.002, -0.002, -0.002], [0.006, 0.006, 0], s, name="table")]
+    th = {"material": "stainless_304", "convection_coefficient": 12.0, "radiation": True,
+          "bodies": {"part": {"temperature": 900.0}, "table": {"conducts_heat": False, "material": "mild_steel"}}}
+    scene = heat_scene(bodies, s, th, [-0.004] * 3, [0.008] * 3)
+    for suffix in (".json", ".toml"):
+        path = tmp_path / f"scene{suffix}"
+        scene.save(path)
+        back = load_scene(path)
+        sim = Simulation(back, threads=1, backend="cpu")
+        T = sim.get("temperature")
+        assert np.allclose(T[sim.body_slices["part"]], 900.0, atol=0.5)
+        assert np.all(sim.get("material")[sim.body_slices["table"]] == 0)
+        assert np.all(sim.get("material")[sim.body_slices["part"]] == 1)
+        assert np.all(sim.get("thermal_flags")[sim.body_slices["table"]] == 0)
+        assert "surface_losses" in sim.pass_list()
