@@ -247,9 +247,15 @@ class WeldRun:
         z0, z1 = float(p[:, 2].min()) - 0.5 * h, float(p[:, 2].max()) + 0.5 * h
         tip = np.asarray(b.path.pose(0.0)[0])
         r = 4 * h
-        lo = tip[:2] - r
-        hi = tip[:2] + r
-        return pierced(x, lo, hi, z0, z1, h)
+        # columns of 2 h on four grids shifted by h: a hole of two spacings is found wherever it lies
+        best = (False, 0.0)
+        for dx in (0.0, h):
+            for dy in (0.0, h):
+                lo = tip[:2] - r + np.array([dx, dy])
+                res = pierced(x, lo, lo + 2 * r, z0, z1, h)
+                if res[1] > best[1]:
+                    best = (bool(res[0]), float(res[1]))
+        return best
 
 
 # ---- the worker's "weld" specs (proto/bus.md) ---------------------------------------------
