@@ -68,9 +68,15 @@ def cmd_serve(args) -> int:
             cmd += [flag, str(value)]
     worker = subprocess.Popen(cmd, preexec_fn=_die_with_parent)
     try:
+        from weldsph.gateway.app import create_app
         from weldsph.gateway.server import run_gateway
         _logging(args.log_level)
-        run_gateway(settings, log_level=args.log_level)
+        app = create_app(settings)
+        if args.demo:
+            import threading
+            threading.Thread(target=_open_demo, args=(app, settings, args.demo),
+                             daemon=True).start()
+        run_gateway(settings, log_level=args.log_level, app=app)
     finally:
         worker.terminate()
         try:
@@ -78,6 +84,36 @@ def cmd_serve(args) -> int:
         except subprocess.TimeoutExpired:
             worker.kill()
     return 0
+
+
+def _open_demo(app, settings, scenario: str) -> None:
+    """Once a worker is up, open a session of `scenario` and print the links to it."""
+    import time
+
+    import httpx
+    url = f"http://{settings.host}:{settings.port}"
+    for _ in range(600):
+        try:
+            if httpx.get(f"{url}/api/health", timeout=2).json()["workers_alive"] > 0:
+                break
+        except (httpx.HTTPError, ValueError):
+            pass
+        time.sleep(0.2)
+    token = settings.instructor_token or getattr(app.state, "generated_token", None)
+    if not token:
+        print("weldsph serve --demo: the instructor token is not known to this run (it was "
+              "generated at an earlier start); set WELDSPH_INSTRUCTOR_TOKEN", flush=True)
+        return
+    r = httpx.post(f"{url}/api/sessions", json={"scenario": scenario, "student": "demo"},
+                   headers={"Authorization": f"Bearer {token}"}, timeout=60)
+    if r.status_code != 201:
+        print(f"weldsph serve --demo: could not open a {scenario} session: {r.text}", flush=True)
+        return
+    s = r.json()
+    print(f"weldsph demo session {s['id']} ({scenario})\n"
+          f"  student:    {url}/?session={s['id']}&token={s['student_token']}\n"
+          f"  instructor: {url}/instructor.html?token=<instructor token>\n"
+          f"  console:    weldsph console --session {s['id']} --token <token>", flush=True)
 
 
 def cmd_console(args) -> int:
@@ -108,6 +144,11 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=doc)
         _service_args(p)
         p.set_defaults(func=fn)
+        if name == "serve":
+            p.add_argument("--demo", nargs="?", const="dam-break-coarse", default=None,
+                           metavar="SCENARIO",
+                           help="open a session of SCENARIO (dam-break-coarse) once up and "
+                                "print its links")
     p = sub.add_parser("scenario", help="welding scenarios headless (weldsph.scenarios.runner)")
     ssub = p.add_subparsers(dest="scenario_command", required=True)
     from weldsph.scenarios.runner import add_run_arguments

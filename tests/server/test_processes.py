@@ -87,17 +87,26 @@ def test_two_processes_no_worker_then_worker_then_gateway_restart(tmp_path):
             stop(worker)
 
 
-def test_serve_starts_gateway_and_worker(tmp_path):
+def test_serve_starts_gateway_and_worker_with_a_demo_session(tmp_path):
     s = make_settings(tmp_path)
-    proc = spawn(["serve", *service_args(s)], tmp_path, "serve", service_env(s))
+    env = {k: v for k, v in service_env(s).items() if k != "WELDSPH_INSTRUCTOR_TOKEN"}
+    proc = spawn(["serve", *service_args(s), "--demo"], tmp_path, "serve", env)
+    log = tmp_path / "serve.log"
     try:
         with _http(s) as http:
             _up(http, workers=1)
-            r = http.post("/api/sessions", json={"scenario": "dam-break-coarse"}, headers=ADMIN)
-            assert r.status_code == 201, r.text
-            workers = http.get("/api/workers", headers=ADMIN).json()
+            wait_for(lambda: "weldsph demo session" in log.read_text(), 30, 0.2, what="demo")
+            text = log.read_text()
+            token = text.split("(shown once, stored hashed): ")[1].split()[0]
+            admin = {"Authorization": f"Bearer {token}"}
+            rows = http.get("/api/sessions", headers=admin).json()
+            assert len(rows) == 1 and rows[0]["scenario"] == "dam-break-coarse"
+            link = text.split("student:    ")[1].split()[0]
+            assert link.startswith(f"http://127.0.0.1:{s.port}/?session={rows[0]['id']}&token=")
+            assert http.get(link).status_code == 200         # the student page itself
+            workers = http.get("/api/workers", headers=admin).json()
             assert len(workers) == 1 and workers[0]["sessions"] == 1
     finally:
         stop(proc)
-    log = (tmp_path / "serve.log").read_text()
-    assert "weldsph worker" in log and "weldsph gateway" in log
+    text = log.read_text()
+    assert "weldsph worker" in text and "weldsph gateway" in text

@@ -43,7 +43,7 @@ def serve(server: uvicorn.Server, settings: Settings) -> None:
         sock.close()
 
 
-def run_gateway(settings: Settings, log_level: str = "info") -> None:
+def run_gateway(settings: Settings, log_level: str = "info", app=None) -> None:
     print(f"weldsph gateway on http://{settings.host}:{settings.port} "
           f"(OpenAPI at /docs, db {settings.db_path})", flush=True)
-    serve(uvicorn.Server(uvicorn_config(settings, log_level=log_level)), settings)
+    serve(uvicorn.Server(uvicorn_config(settings, app=app, log_level=log_level)), settings)
