@@ -22,10 +22,13 @@ def test_cpu_and_cuda_agree_on_a_dam_break(cuda_or_skip, method):
     verr = np.abs(va - vb).max()
     print(f"{method}: after {steps} steps (t = {a.time:.4f} s / {b.time:.4f} s) max |dx| = {err:.2e} m, "
           f"max |dv| = {verr:.2e} m/s, front cpu {xa[:, 0].max():.4f} cuda {xb[:, 0].max():.4f}")
+    vmax = float(np.linalg.norm(va, axis=1).max())
     assert a.count == b.count
-    assert abs(a.time - b.time) < 1e-6 * max(a.time, 1e-9) + 1e-9
+    # Float sums run in another order on the GPU: the adaptive step (from the largest speed) and
+    # DFSPH's iteration counts may differ slightly, so compare with tolerances.
+    assert abs(a.time - b.time) < 1e-3 * a.time
     assert err < 0.05 * 0.02          # 5 % of a particle spacing
-    assert verr < 0.05
+    assert verr < 0.05 * vmax + 1e-3
 
 
 def test_cuda_device_reported(cuda_or_skip):

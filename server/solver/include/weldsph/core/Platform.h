@@ -42,6 +42,25 @@ WELDSPH_HD uint32_t float_bits(float v) {
 #endif
 }
 
+// Read-only loads through the texture/constant cache on the device (neighbour data is read by
+// many threads and never written during the pass); plain loads on the host.
+WELDSPH_HD Vec4 load_ro(const Vec4* p) {
+#if defined(__CUDA_ARCH__)
+  const float4 v = __ldg(reinterpret_cast<const float4*>(p));
+  return Vec4{v.x, v.y, v.z, v.w};
+#else
+  return *p;
+#endif
+}
+template <class T>
+WELDSPH_HD T load_ro(const T* p) {
+#if defined(__CUDA_ARCH__)
+  return __ldg(p);
+#else
+  return *p;
+#endif
+}
+
 // Bit test instead of isfinite(): immune to fast-math and identical on host and device.
 WELDSPH_HD bool is_finite(float v) { return (float_bits(v) & 0x7f800000u) != 0x7f800000u; }
 

@@ -70,7 +70,7 @@ struct DfsphDensityRate {
     float rate = 0.0f;
     auto fluid = [&](uint32_t j, const Vec4& pj, Vec3 d, float r2) {
       if (j == i) return;
-      rate += pj.w * inv_rho0 * dot(vi - xyz(vel[j]), kernel.gradW(d, sqrtf(r2)));
+      rate += pj.w * inv_rho0 * dot(vi - xyz(load_ro(vel + j)), kernel.gradW(d, sqrtf(r2)));
     };
     auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {
       rate += pb.w * inv_rho0 * dot(vi, kernel.gradW(d, sqrtf(r2)));
@@ -144,7 +144,7 @@ struct DfsphVelocityUpdate {
     Vec3 dv{0.0f, 0.0f, 0.0f};
     auto fluid = [&](uint32_t j, const Vec4& pj, Vec3 d, float r2) {
       if (j == i) return;
-      dv -= (pj.w * inv_rest_density * (ki + k_step[j])) * kernel.gradW(d, sqrtf(r2));
+      dv -= (pj.w * inv_rest_density * (ki + load_ro(k_step + j))) * kernel.gradW(d, sqrtf(r2));
     };
     auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {
       dv -= (pb.w * inv_rest_density * ki) * kernel.gradW(d, sqrtf(r2));

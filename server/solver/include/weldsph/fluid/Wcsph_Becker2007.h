@@ -77,11 +77,11 @@ struct FluidForces {
       if (j == i) return;
       const float r = sqrtf(r2);
       const Vec3 gw = kernel.gradW(d, r);
-      const Vec4 vj4 = vel[j];
+      const Vec4 vj4 = load_ro(vel + j);
       if (kPressure) a -= (pj.w * (dpi + vj4.w)) * gw;
       if (viscosity.model != kViscNone) {
         const float W = viscosity.needs_W() ? kernel.W(r) : 0.0f;
-        a += viscosity.accel(pj.w, rho_i, density[j], vi - xyz(vj4), d, r2, gw, W);
+        a += viscosity.accel(pj.w, rho_i, load_ro(density + j), vi - xyz(vj4), d, r2, gw, W);
       }
     };
     auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {

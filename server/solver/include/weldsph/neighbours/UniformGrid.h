@@ -71,18 +71,18 @@ WELDSPH_HD void for_each_neighbour(const UniformGrid& g, const uint32_t* cell_st
       for (int x = cx - 1; x <= cx + 1; ++x) {
         if (x < 0 || x >= g.nx) continue;
         const uint32_t c = morton3(static_cast<uint32_t>(x), static_cast<uint32_t>(y), static_cast<uint32_t>(z));
-        uint32_t b = cell_start[c];
-        uint32_t e = cell_start[c + 1];
+        uint32_t b = load_ro(cell_start + c);
+        uint32_t e = load_ro(cell_start + c + 1);
         for (uint32_t j = b; j < e; ++j) {
-          const Vec4 pj = pos[j];
+          const Vec4 pj = load_ro(pos + j);
           const Vec3 d = xi - xyz(pj);
           const float r2 = norm2(d);
           if (r2 < h2) on_fluid(j, pj, d, r2);
         }
-        b = cell_start[g.space + c];
-        e = cell_start[g.space + c + 1];
+        b = load_ro(cell_start + g.space + c);
+        e = load_ro(cell_start + g.space + c + 1);
         for (uint32_t j = b; j < e; ++j) {
-          const Vec4 pj = pos[j];
+          const Vec4 pj = load_ro(pos + j);
           const Vec3 d = xi - xyz(pj);
           const float r2 = norm2(d);
           if (r2 < h2) on_boundary(j, pj, d, r2);
