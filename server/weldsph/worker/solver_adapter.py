@@ -17,6 +17,7 @@ import numpy as np
 AMBIENT_K = 293.15        # temperature reported for scenes without heat
 PHASE_SOLID, PHASE_LIQUID = 0, 2   # protocol phase codes (proto/schema.json snapshot.phase)
 TEMPERATURE_STEP_K = 0.1           # unit of the quantised temperature (protocol snapshot)
+SOLVER_TEMPERATURE_UNIT_K = 1.0    # unit of Simulation.export_snapshot_fields() temperatures
 
 
 class ScenarioError(ValueError):
@@ -126,15 +127,33 @@ class SolverAdapter:
     # lifecycle ---------------------------------------------------------------------------
     def build(self) -> None:
         solver = solver_module()
-        self.scene = build_scene(self.spec)
-        try:
-            self.sim = solver.Simulation(self.scene, backend=self.backend, threads=self.threads)
-        except TypeError:       # a solver without a thread count
-            self.sim = solver.Simulation(self.scene, backend=self.backend)
+        self.weld = None
+        if self.spec.get("kind") == "weld" and self.spec.get("builtin"):
+            self._build_weld_scenario()
+        else:
+            self.scene = build_scene(self.spec)
+            try:
+                self.sim = solver.Simulation(self.scene, backend=self.backend,
+                                             threads=self.threads)
+            except TypeError:       # a solver without a thread count
+                self.sim = solver.Simulation(self.scene, backend=self.backend)
+        self._last_tip = None
         self.box_lo, self.box_hi = scene_box(self.scene, self.sim)
         self._forward_process()
         if self.torch is not None:
             self.apply_torch(self.torch)
+
+    def _build_weld_scenario(self) -> None:
+        """A scenario file of weldsph.scenarios, driven like its headless run (welding.run.
+        WeldRun: clamps, process, Goldak shape, filler emitter), with the student's torch."""
+        from weldsph.scenarios import ScenarioError as FileError, load_scenario
+        from weldsph.welding.run import WeldRun
+        try:
+            built = load_scenario(self.spec["builtin"], spacing=self.spec.get("spacing")).build()
+        except FileError as exc:
+            raise ScenarioError(str(exc)) from None
+        self.weld = WeldRun(built, backend=self.backend, threads=self.threads)
+        self.scene, self.sim = self.weld.scene, self.weld.sim
 
     # inputs --------------------------------------------------------------------------------
     def set_process(self, params: dict) -> dict:
@@ -167,8 +186,24 @@ class SolverAdapter:
         return int(self.sim.advance(duration))
 
     def step(self, n: int) -> int:
+        t0 = self.sim.time
         self.sim.step(int(n))
+        self._emit_filler(t0, self.sim.time)
         return int(n)
+
+    def _emit_filler(self, t0: float, t1: float) -> None:
+        """Filler droplets at the wire-feed rate from the torch while the arc burns."""
+        emitter = self.weld.emitter if self.weld is not None else None
+        pose = self.torch
+        if emitter is None or pose is None or not pose.arc or t1 <= t0:
+            return
+        tip = np.asarray(pose.tip, dtype=np.float64)
+        vel = (tip - self._last_tip) / (t1 - t0) if self._last_tip is not None else np.zeros(3)
+        self._last_tip = tip
+        batch = emitter.emit(t0, t1, tip, np.asarray(pose.axis, dtype=np.float64), vel)
+        if len(batch):
+            self.sim.emit(batch.positions, batch.velocities, enthalpy=batch.enthalpies,
+                          material=np.full(len(batch), self.weld.filler_material_id, np.uint8))
 
     @property
     def time(self) -> float:
@@ -204,8 +239,9 @@ class SolverAdapter:
             positions = self.sim.get("position")
         n = len(ids)
         temperature = phase = None
-        if self.has_heat:       # quantised on the device: uint16 (0.1 K), phase codes
+        if self.has_heat:       # quantised on the device: uint16 kelvin, phase codes
             temperature, phase = self.sim.export_snapshot_fields()
+            temperature = self._wire_temperature(temperature)
         material = self._field("material")
         # A scene without heat (the fluid core) is isothermal liquid of one material.
         if temperature is None:
@@ -219,6 +255,12 @@ class SolverAdapter:
         return Frame(ids=ids, positions=positions, temperature=temperature, phase=phase,
                      material=material)
 
+    @staticmethod
+    def _wire_temperature(t_solver: np.ndarray) -> np.ndarray:
+        """The solver's export unit (1 K) in the protocol's unit (0.1 K), clamped to uint16."""
+        scale = round(SOLVER_TEMPERATURE_UNIT_K / TEMPERATURE_STEP_K)
+        return np.minimum(t_solver.astype(np.uint32) * scale, 65535).astype(np.uint16)
+
     def pool_size(self) -> int | None:
         """Molten particles (mushy or liquid) of a scene with heat; None without heat."""
         if not self.has_heat:
@@ -231,7 +273,7 @@ class SolverAdapter:
         if not self.has_heat:
             return None
         t, _ = self.sim.export_snapshot_fields()
-        return float(np.max(t)) * TEMPERATURE_STEP_K if len(t) else None
+        return float(np.max(t)) * SOLVER_TEMPERATURE_UNIT_K if len(t) else None
 
     def timings(self) -> dict:
         try:

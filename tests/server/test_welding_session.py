@@ -1,0 +1,41 @@
+"""A welding session end to end: the student's torch reaches the solver, the arc heats the
+plate, and the stream carries the temperatures (coarse scene, CPU)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from conftest import wait_for
+from wsclient import WsClient
+
+BUTT = {"kind": "weld", "name": "coarse butt", "joint": "butt", "material": "mild_steel",
+        "dimensions": {"length": 0.02, "width": 0.008, "thickness": 0.003, "gap": 0.001},
+        "spacing": 0.001, "process": {"process": "GMAW", "current": 220.0}}
+
+
+def test_torch_and_arc_heat_the_workpiece(service):
+    r = service.http.post("/api/scenarios", json=BUTT, headers=service.admin)
+    assert r.status_code == 201, r.text
+    assert r.json()["runnable"]
+    s = service.create_session(r.json()["id"], student="Ada")
+    assert s["params"]["current"] == 220.0
+    c = WsClient(service.ws_url, s["id"], "student", s["student_token"])
+    welcome = c.recv_until("welcome")
+    assert welcome["spacing"] == 0.001
+    sess = service.worker.sessions[s["id"]]
+
+    def hot():
+        c.pose((0.0, 0.0, 0.004), arc=True)
+        c.recv(timeout=10)
+        m = sess.last_metrics
+        return m.get("max_temperature") and m["max_temperature"] > 400.0
+    wait_for(hot, 60, 0.0, what="arc heating")
+    m = sess.last_metrics
+    assert m["torch_forwarded"] and m["particles"] > 1000
+    metrics = c.recv_until("metrics", timeout=10)
+    assert metrics["max_temperature"] > 400.0
+    snap = c.recv_until("snap", timeout=10)
+    assert snap is not None
+    temps = c.last.temperature
+    assert float(np.max(temps)) > 400.0 and float(np.min(temps)) > 250.0   # kelvin on the wire
+    c.close()
