@@ -127,3 +127,20 @@ def test_cuda_matches_cpu():
     assert dT < 1.0
     assert out["cuda"][1] == pytest.approx(out["cpu"][1], rel=1e-4)
     assert out["cuda"][2] == pytest.approx(out["cpu"][2], rel=1e-12)
+
+
+def test_energy_audit_closes_with_losses_and_boiling(backend):
+    """A hot, concentrated arc with convection and radiation on: the enthalpy change equals arc
+    in minus losses and vapour out; no particle passes the boiling point (3134 K for steel)."""
+    sim = block_sim(backend, radiation=True, convection_coefficient=25.0, boiling_cap=True)
+    sim.set_process(current=250.0, voltage=26.0, efficiency=0.85,
+                    goldak=GoldakParams(a=1.5e-3, b=1.5e-3, c_f=1.5e-3, c_r=1.5e-3, f_f=1.0, f_r=1.0))
+    sim.set_torch([0.01, 0.006, 0.009], [0, 0, -1], True)
+    sim.advance(0.6)
+    a = sim.energy_audit()
+    T = sim.get("temperature")
+    print(f"\naudit: arc {a['arc']:.1f} J, lost {a['lost']:.3f} J, vapour {a['evaporated']:.1f} J, "
+          f"enthalpy +{a['enthalpy'] - a['enthalpy_start']:.1f} J, balance {a['balance']:.2e} J, T max {T.max():.0f} K")
+    assert a["evaporated"] > 0 and a["lost"] > 0
+    assert abs(a["balance"]) < 1e-4 * a["arc"]
+    assert T.max() <= 3134.0 + 1.0

@@ -175,6 +175,7 @@ NB_MODULE(_core, m) {
       .def_rw("convection_coefficient", &weldsph::ThermalSetup::convection_coefficient)
       .def_rw("radiation", &weldsph::ThermalSetup::radiation)
       .def_rw("arc", &weldsph::ThermalSetup::arc)
+      .def_rw("boiling_cap", &weldsph::ThermalSetup::boiling_cap)
       .def_rw("heat_interval", &weldsph::ThermalSetup::heat_interval)
       .def_rw("heat_safety", &weldsph::ThermalSetup::heat_safety)
       .def_rw("max_substeps", &weldsph::ThermalSetup::max_substeps)

@@ -56,6 +56,8 @@ register_section(Section("thermal", {
     "convection_coefficient": Field("float", 0.0, unit="W/(m^2 K)", ge=0.0, le=1.0e5),
     "radiation": Field("bool", False, doc="grey-body radiation from free-surface particles"),
     "arc": Field("bool", False, doc="Goldak arc source (set_torch / set_process each step)"),
+    "boiling_cap": Field("bool", False, doc="enthalpy above the boiling point leaves as vapour (counted); "
+                         "off by default: at coarse spacing a narrow arc would boil most of its power away"),
     "material": Field("str", "mild_steel", doc="default material key"),
     "temperature": Field("float", None, unit="K", gt=0.0, le=2.0e4, nullable=True,
                          doc="default initial temperature (default: ambient)"),
@@ -146,6 +148,7 @@ def thermal_setup(scene, body_slices: dict) -> tuple["_core.ThermalSetup", dict]
     t.convection_coefficient = d["convection_coefficient"]
     t.radiation = d["radiation"]
     t.arc = d["arc"]
+    t.boiling_cap = d["boiling_cap"]
     t.heat_interval = d["heat_interval"]
     t.heat_safety = d["heat_safety"]
     t.max_substeps = d["max_substeps"]
@@ -212,6 +215,18 @@ class ThermalAPI:
         """Energy the arc has deposited since the start [J]."""
         return float(self._s.arc_energy_absorbed())
 
+    def energy_audit(self) -> dict:
+        """Where the energy went [J]: enthalpy now and at the start, arc in, surface losses and
+        vapour (boiling cap) out, and the balance enthalpy - start - arc + lost + vapour (0 up
+        to rounding; heat still pending after step() is not yet in any of them)."""
+        self._need_heat("energy_audit")
+        st = self.thermal_stats()
+        e = self.energy()
+        e0 = self._thermal["energy0"]
+        return {"enthalpy": e, "enthalpy_start": e0, "arc": st["arc_energy"], "lost": st["lost_energy"],
+                "evaporated": st["evaporated_energy"],
+                "balance": e - e0 - st["arc_energy"] + st["lost_energy"] + st["evaporated_energy"]}
+
     def thermal_stats(self) -> dict:
         return dict(self._s.thermal_stats())
 
@@ -241,6 +256,7 @@ def init_heat(sim) -> None:
     if sim._thermal is not None:
         g = sim._thermal["goldak"]
         sim._s.set_goldak(g.a, g.b, g.c_f, g.c_r, g.f_f, g.f_r)
+        sim._thermal["energy0"] = float(sim._s.energy())
 
 
 def write_material_library(path, materials: dict) -> Path:

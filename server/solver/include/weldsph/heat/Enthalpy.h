@@ -2,6 +2,11 @@
 // temperature, the liquid fraction (lever rule across solidus..liquidus, latent heat included in
 // the table) and the phase follow from it through the material's lookup table. One pass both
 // integrates h += dt dh/dt (when a rate is given) and refreshes the derived fields.
+//
+// Boiling cap (when `evaporated` is given): enthalpy above h(boiling point), the table's end,
+// leaves as vapour. The particle stays at the boiling point and the energy it sheds is counted
+// per particle, so the energy audit (arc in, losses and vapour out) stays closed. It stands in
+// for evaporation cooling, which bounds real weld pools near the boiling point.
 #pragma once
 #include "weldsph/heat/MaterialLookup.h"
 
@@ -20,16 +25,21 @@ struct EnthalpyToTemperature {
   float* liquid_fraction;
   uint8_t* phase;
   float* conductivity;     // 0 for insulated particles: the harmonic mean then blocks every flux
+  float* evaporated;       // null: no cap; else += J/kg shed above the boiling point
 
   WELDSPH_HD void operator()(uint32_t i) const {
     float h = enthalpy[i];
     const uint8_t fl = tflags[i];
-    if (dhdt && !(fl & kThermFixed)) {
-      h += dt * dhdt[i];
-      enthalpy[i] = h;
-    }
     const int m = material[i];
     const MaterialHead& H = tables.head[m];
+    if (dhdt && !(fl & kThermFixed)) {
+      h += dt * dhdt[i];
+      if (evaporated && h > H.h_max) {
+        evaporated[i] += h - H.h_max;
+        h = H.h_max;
+      }
+      enthalpy[i] = h;
+    }
     temperature[i] = tables.temperature(m, h);
     uint8_t ph;
     float f;
@@ -75,6 +85,30 @@ struct TotalEnthalpy {
       return r;
     }
     r.energy = double(tables.head[material[i]].density) * volume * h;
+    return r;
+  }
+};
+
+// Energy that left the scene since the last call [J]: surface losses and vapour, per particle
+// sums, reset as they are read.
+struct SinkAccum {
+  double lost, evaporated;
+  WELDSPH_HD static SinkAccum identity() { return SinkAccum{0.0, 0.0}; }
+  WELDSPH_HD static SinkAccum combine(SinkAccum a, SinkAccum b) {
+    return SinkAccum{a.lost + b.lost, a.evaporated + b.evaporated};
+  }
+};
+
+struct DrainSinks {
+  MaterialLookup tables;
+  const uint8_t* material;
+  float* lost;        // [J]
+  float* evaporated;  // [J/kg]
+  float volume;
+  WELDSPH_HD SinkAccum operator()(uint32_t i) const {
+    const SinkAccum r{double(lost[i]), double(evaporated[i]) * tables.head[material[i]].density * volume};
+    lost[i] = 0.0f;
+    evaporated[i] = 0.0f;
     return r;
   }
 };

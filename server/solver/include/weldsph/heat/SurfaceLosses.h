@@ -25,10 +25,12 @@ struct SurfaceLosses {
   float ambient;                // [K]
   float convection;             // h_c [W/(m^2 K)]
   float radiation;              // 1: on, 0: off
+  float dt;                     // [s] of this substep, for the energy count
   float* dhdt;                  // added to
+  float* lost;                  // += J lost this substep
 
   WELDSPH_HD void operator()(uint32_t i) const {
-    if (!(tflags[i] & kThermConducts)) return;
+    if (!(tflags[i] & kThermConducts) || (tflags[i] & kThermFixed)) return;  // held: its heater pays
     const float missing = interior - static_cast<float>(neighbours[i]);
     const float area = face_area * clampf((missing - dead) / span, 0.0f, 3.0f);
     if (!(area > 0.0f)) return;
@@ -38,6 +40,7 @@ struct SurfaceLosses {
     const float T2 = T * T, A2 = ambient * ambient;
     const float q = area * (convection * (T - ambient) + radiation * H.emissivity * kStefanBoltzmann * (T2 * T2 - A2 * A2));
     dhdt[i] -= q / (H.density * volume);
+    lost[i] += q * dt;
   }
 };
 

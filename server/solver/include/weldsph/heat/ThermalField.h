@@ -126,6 +126,10 @@ class ThermalField {
     k_ = Buffer<B, float>(be, n);
     dhdt_ = Buffer<B, float>(be, n);
     gamma_ = Buffer<B, float>(be, n);
+    lost_ = Buffer<B, float>(be, n);
+    evap_ = Buffer<B, float>(be, n);
+    be->fill_bytes(lost_.get(), 0, n * sizeof(float));
+    be->fill_bytes(evap_.get(), 0, n * sizeof(float));
     phase_ = Buffer<B, uint8_t>(be, n);
     nbrs_ = Buffer<B, uint16_t>(be, n);
     heads_ = Buffer<B, MaterialHead>(be, M);
@@ -215,13 +219,21 @@ class ThermalField {
         be_->for_each(n_live, HeatConduction_Cleary1999{grid, kernel, cell_start, pos, T_.get(), k_.get(), gamma_.get(),
                                                          mat_.cur(), lookup_, float(volume_), float(eta2_), dhdt_.get()});
       });
-      if (losses_on()) run_pass("surface_losses", [&] { be_->for_each(n_live, losses()); });
+      if (losses_on()) run_pass("surface_losses", [&] { be_->for_each(n_live, losses(float(dt))); });
       if (setup_.arc) run_pass("arc_source", [&] { absorbed_power = arc_source(n_live, pos, dt); });
-      run_pass("enthalpy_to_temperature", [&] { be_->for_each(n_live, e2t(dhdt_.get(), float(dt))); });
+      run_pass("enthalpy_to_temperature", [&] {
+        be_->for_each(n_live, e2t(dhdt_.get(), float(dt), setup_.boiling_cap ? evap_.get() : nullptr));
+      });
       heat_time_ += dt;
       ++heat_steps_;
     }
     last_power_ = absorbed_power;
+    if (losses_on() || setup_.boiling_cap) {
+      const SinkAccum sink = be_->template reduce<SinkAccum>(
+          n_live, DrainSinks{lookup_, mat_.cur(), lost_.get(), evap_.get(), float(volume_)});
+      lost_energy_ += sink.lost;
+      evaporated_energy_ += sink.evaporated;
+    }
     const EnergyAccum e = be_->template reduce<EnergyAccum>(n_live, total_enthalpy(flags));
     if (e.bad_index != 0xffffffffu) {
       uint32_t pid = 0;
@@ -305,6 +317,7 @@ class ThermalField {
             {"heat_time", heat_time_},           {"heat_pending", pending_},
             {"alpha_max", alpha_max_},           {"arc_power", last_power_},
             {"arc_energy", absorbed_energy_},    {"arc_nominal_power", nominal_power()},
+            {"lost_energy", lost_energy_},       {"evaporated_energy", evaporated_energy_},
             {"arc_hit", arc_hit_ ? 1.0 : 0.0},   {"arc_origin_x", frame_.origin.x},
             {"arc_origin_y", frame_.origin.y},   {"arc_origin_z", frame_.origin.z},
             {"surface_interior_neighbours", double(lattice_.interior_count)},
@@ -365,22 +378,23 @@ class ThermalField {
     if (!on_) throw SolverError(std::string(what) + ": this scene has no heat (add a thermal section)");
   }
 
-  EnthalpyToTemperature e2t(const float* rate, float dt) {
+  EnthalpyToTemperature e2t(const float* rate, float dt, float* evaporated = nullptr) {
     return EnthalpyToTemperature{lookup_, h_.cur(), rate, dt, mat_.cur(), tflags_.cur(),
-                                 T_.get(), f_.get(), phase_.get(), k_.get()};
+                                 T_.get(), f_.get(), phase_.get(), k_.get(), evaporated};
   }
 
   TotalEnthalpy total_enthalpy(const uint8_t* flags) const {
     return TotalEnthalpy{lookup_, h_.cur(), mat_.cur(), flags, float(volume_)};
   }
 
-  SurfaceLosses losses() {
+  SurfaceLosses losses(float dt) {
     const float interior = float(lattice_.interior_count);
     const float deficit = float(lattice_.interior_count - lattice_.face_count);
     const float dead = 0.25f * deficit;
     return SurfaceLosses{lookup_, T_.get(), mat_.cur(), tflags_.cur(), nbrs_.get(), interior, dead, deficit - dead,
                          float(spacing_ * spacing_), float(volume_), setup_.ambient_temperature,
-                         setup_.convection_coefficient, setup_.radiation ? 1.0f : 0.0f, dhdt_.get()};
+                         setup_.convection_coefficient, setup_.radiation ? 1.0f : 0.0f, dt, dhdt_.get(),
+                         lost_.get()};
   }
 
   // Returns the power absorbed over this substep [W] (eta U I, or 0 when off or missing the work).
@@ -413,7 +427,7 @@ class ThermalField {
 
   PingPong<B, float> h_;
   PingPong<B, uint8_t> mat_, tflags_;
-  Buffer<B, float> T_, f_, k_, dhdt_, gamma_, cols_;
+  Buffer<B, float> T_, f_, k_, dhdt_, gamma_, lost_, evap_, cols_;
   Buffer<B, uint8_t> phase_, snap_p_;
   Buffer<B, uint16_t> nbrs_, snap_t_;
   Buffer<B, MaterialHead> heads_;
@@ -427,7 +441,7 @@ class ThermalField {
   Vec3 tip_{0.0f, 0.0f, 0.0f}, travel_{1.0f, 0.0f, 0.0f};
   bool has_tip_ = false, arc_on_ = false, arc_hit_ = false;
   double current_ = 0.0, voltage_ = 0.0, efficiency_ = 0.0;
-  double last_power_ = 0.0, absorbed_energy_ = 0.0;
+  double last_power_ = 0.0, absorbed_energy_ = 0.0, lost_energy_ = 0.0, evaporated_energy_ = 0.0;
 };
 
 }  // namespace weldsph

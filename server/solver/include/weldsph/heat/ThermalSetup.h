@@ -27,6 +27,7 @@ struct ThermalSetup {
   float convection_coefficient = 0.0f;   // [W/(m^2 K)], 0: no convection
   bool radiation = false;                // grey-body radiation with the material's emissivity
   bool arc = false;                      // Goldak arc source pass
+  bool boiling_cap = false;              // enthalpy above h(boiling point) leaves as vapour (counted)
   float heat_interval = 0.0f;            // [s] heat advances at least this often; 0: its stable step
   float heat_safety = 0.5f;              // fraction of the explicit stability limit per heat substep
   int max_substeps = 16;                 // heat substeps per fluid step before heat limits the fluid dt
