@@ -98,3 +98,11 @@ def test_build_scene_for_a_gateway_weld_spec(backend, threads):
     assert np.all(np.isfinite(sim.get("position")))
     with pytest.raises(ValueError):
         build_scene({"kind": "fluid"})
+
+
+def test_build_scene_for_a_builtin_scenario_spec():
+    """The gateway's built-in weld specs name a scenario file: {kind: weld, builtin, spacing}."""
+    scene = build_scene({"kind": "weld", "builtin": "bars", "spacing": 1e-3})
+    built = load_scenario("bars", spacing=1e-3).build()
+    assert scene.particle_count() == built.particle_count and scene.capacity == built.capacity
+    assert scene.sections["pool"]["filler_emission"] and scene.sections["thermal"]["arc"]

@@ -271,6 +271,11 @@ def build_scene(spec: dict):
     from .process import preset
     if spec.get("kind", "weld") != "weld":
         raise ValueError(f"build_scene: not a weld spec (kind {spec.get('kind')!r})")
+    if spec.get("builtin"):
+        # a scenario file of weldsph.scenarios (the gateway's built-ins), at the spec's spacing
+        from ..scenarios import load_scenario
+        built = load_scenario(spec["builtin"], spacing=spec.get("spacing")).build()
+        return scene_from_built(built, name=spec.get("name") or built.name)
     mat = get_material(spec.get("material", "mild_steel"))
     spacing = float(spec.get("spacing") or 1.0e-3)
     proc = spec.get("process") or {}
