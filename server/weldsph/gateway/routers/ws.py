@@ -24,6 +24,7 @@ from ..fanout import Client
 log = logging.getLogger("weldsph.gateway.ws")
 router = APIRouter()
 HELLO_TIMEOUT_S = 5.0
+MAX_CLIENTS_PER_SESSION = 32      # a student (and a reconnect or two) plus observers
 CLOSE_UNAUTHORIZED = 4401
 CLOSE_FORBIDDEN = 4403
 CLOSE_NOT_FOUND = 4404
@@ -135,6 +136,10 @@ async def session_stream(ws: WebSocket, session_id: str):
     except Exception:
         return
 
+    if len(gw.hub.clients.get(session_id, ())) >= MAX_CLIENTS_PER_SESSION:
+        await _refuse(ws, "unavailable", f"this session already has {MAX_CLIENTS_PER_SESSION} "
+                      "connections", CLOSE_FORBIDDEN)
+        return
     client = Client(session_id, role, limit=gw.settings.client_queue_frames)
     gw.hub.add(client)
     pump = asyncio.create_task(client.pump(ws))
@@ -206,17 +211,28 @@ async def _handle(gw: Gateway, client: Client, sid: str, role: str, data,
                                             ref_seq=seq))
                 return
             action, args = "params", {"params": params}
-        try:
-            reply = await asyncio.to_thread(gw.bus.control, sid, action, args)
-        except BusError as exc:
-            code = "bad_field" if exc.code == "bad_request" else "unavailable"
-            client.send_ctrl(wire.error(code, exc.message, ref_t=t, ref_seq=seq))
-            return
-        m = reply.get("metrics") or {}
-        if m.get("state") in ("running", "paused"):
-            gw.store.update_session(sid, status=m["state"], params=m.get("params") or {})
-        gw.hub.broadcast(sid, wire.state(session=sid, status=m.get("state", "running"),
-                                         params=m.get("params"), sim_time=m.get("sim_time"),
-                                         ref_seq=seq))
+        # answered in the background: poses keep flowing while the worker executes it
+        task = asyncio.create_task(_control(gw, client, sid, action, args, t, seq))
+        _pending.add(task)
+        task.add_done_callback(_pending.discard)
     else:
         client.send_ctrl(wire.error("bad_type", f"{t} is not accepted here", ref_t=t))
+
+
+_pending: set[asyncio.Task] = set()
+
+
+async def _control(gw: Gateway, client: Client, sid: str, action: str, args: dict, t: str,
+                   seq: int | None) -> None:
+    try:
+        reply = await asyncio.to_thread(gw.bus.control, sid, action, args)
+    except BusError as exc:
+        code = "bad_field" if exc.code == "bad_request" else "unavailable"
+        client.send_ctrl(wire.error(code, exc.message, ref_t=t, ref_seq=seq))
+        return
+    m = reply.get("metrics") or {}
+    if m.get("state") in ("running", "paused"):
+        gw.store.update_session(sid, status=m["state"], params=m.get("params") or {})
+    gw.hub.broadcast(sid, wire.state(session=sid, status=m.get("state", "running"),
+                                     params=m.get("params"), sim_time=m.get("sim_time"),
+                                     ref_seq=seq))
