@@ -31,10 +31,14 @@ def test_student_page_live(page, live_service, artifacts):
     page_torch = stats(page)["torch"]
     assert pose.arc is True
     assert np.allclose(pose.tip, page_torch["tip"], atol=0.05)  # the page keeps moving it a little
-    # poses arrive at a steady ~60 Hz
+    # the pose clock runs at a steady ~60 Hz (rendering paused: software rendering on a loaded
+    # CI machine blocks the page's main thread for hundreds of ms per frame)
+    page.evaluate("() => __weldsph.setOption('renderPaused', true)")
+    time.sleep(0.5)
     n0, t0 = sess.torch.accepted, time.monotonic()
     time.sleep(2.0)
     rate = (sess.torch.accepted - n0) / (time.monotonic() - t0)
+    page.evaluate("() => __weldsph.setOption('renderPaused', false)")
     assert 35 < rate < 75, f"{rate:.1f} poses/s"
 
     wait_for(lambda: stats(page)["latency"] is not None, 10, what="ping/pong latency")
@@ -60,6 +64,11 @@ def test_student_page_live(page, live_service, artifacts):
     page.click("#apply-params")
     wait_for(lambda: svc.http.get(f"/api/sessions/{s['id']}", headers=svc.admin).json()["params"]
              .get("current") == 180.0, 10, what="current 180 A on the session")
+    page.click("#control-pause")
+    wait_for(lambda: page.inner_text("#sim-status") == "paused", 10, what="paused shown in the HUD")
+    assert svc.http.get(f"/api/sessions/{s['id']}", headers=svc.admin).json()["status"] == "paused"
+    page.click("#control-resume")
+    wait_for(lambda: page.inner_text("#sim-status") == "running", 10, what="running again")
     assert not page.log.errors(), page.log.errors()
 
 

@@ -17,9 +17,10 @@ export class SessionSocket {
    * url, session, token, role ('student'|'observer'); handlers: onWelcome(msg), onSnapshot(snap,
    * msg), onState(msg), onMetrics(msg), onError(msg), onStatus(ConnectionState), onLatency(s).
    */
-  constructor({ url, session, token, role, handlers, now = () => performance.now() / 1000, pingInterval = 1.0 }) {
-    Object.assign(this, { url, session, token, role, handlers, now, pingInterval });
-    this.backoff = new Backoff();
+  constructor({ url, session, token, role, handlers, now = () => performance.now() / 1000, pingInterval = 1.0,
+    backoff = new Backoff(), WebSocketImpl = globalThis.WebSocket }) {
+    Object.assign(this, { url, session, token, role, handlers, now, pingInterval, WebSocketImpl });
+    this.backoff = backoff;
     this.status = new ConnectionState();
     this.decoder = new SnapshotDecoder();
     this.ws = null;
@@ -36,7 +37,7 @@ export class SessionSocket {
 
   connect() {
     if (this.stopped) return;
-    const ws = new WebSocket(this.url);
+    const ws = new this.WebSocketImpl(this.url);
     ws.binaryType = 'arraybuffer';
     this.ws = ws;
     ws.onopen = () => {
@@ -59,7 +60,7 @@ export class SessionSocket {
     } else {
       const delay = this.backoff.next();
       this.status.lost(ev.reason || (ev.code === 1006 ? 'network' : `code ${ev.code}`), delay);
-      setTimeout(() => this.connect(), delay * 1000);
+      this.retryTimer = setTimeout(() => this.connect(), delay * 1000);
     }
     this.handlers.onStatus?.(this.status);
   }
@@ -137,7 +138,7 @@ export class SessionSocket {
   }
 
   send(msg) {
-    if (!this.ws || this.ws.readyState !== WebSocket.OPEN) return false;
+    if (!this.ws || this.ws.readyState !== 1 /* OPEN */) return false;
     // a slow link must not queue poses without bound: skip while >256 kB are buffered
     if (msg.t === 'pose' && this.ws.bufferedAmount > 262144) return false;
     this.ws.send(encodeMessage(msg));
@@ -167,6 +168,7 @@ export class SessionSocket {
   close() {
     this.stopped = true;
     clearInterval(this.pingTimer);
+    clearTimeout(this.retryTimer);
     this.ws?.close(1000, 'bye');
   }
 }

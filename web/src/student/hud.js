@@ -22,7 +22,7 @@ export const PARAM_FIELDS = [
 ];
 
 export class Hud {
-  constructor(root, { readOnly = false, onParams, onToggle } = {}) {
+  constructor(root, { readOnly = false, onParams, onToggle, onControl } = {}) {
     this.root = root;
     this.readOnly = readOnly;
     this.values = {};
@@ -43,7 +43,12 @@ export class Hud {
       this.inputs[f.key] = input;
       form.append(el('label', {}, `${f.label} `, input, ` ${f.unit}`));
     }
-    if (!readOnly) form.append(el('button', { type: 'submit', id: 'apply-params' }, 'Apply'));
+    if (!readOnly) {
+      form.append(el('button', { type: 'submit', id: 'apply-params' }, 'Apply'));
+      for (const op of ['pause', 'resume', 'reset']) {
+        form.append(' ', el('button', { type: 'button', id: `control-${op}`, onclick: () => onControl?.(op) }, op[0].toUpperCase() + op.slice(1)));
+      }
+    }
     this.figures = el('div', { class: 'panel figures', id: 'technique' });
     this.sim = el('div', { class: 'panel sim', id: 'sim-figures' });
     const toggle = (id, label, key) => {
@@ -94,6 +99,7 @@ export class Hud {
     const fmt = (v, d, unit = '') => (Number.isFinite(v) ? `${v.toFixed(d)}${unit}` : '–');
     this.sim.innerHTML = '';
     this.sim.append(el('h3', {}, 'Simulation'),
+      row('Session', s.status ?? '–', 'sim-status'),
       row('Real-time factor', fmt(s.rtf, 2), 'sim-rtf'),
       row('Frame rate', fmt(s.fps, 0, ' fps'), 'sim-fps'),
       row('Latency', fmt(s.latencyMs, 0, ' ms'), 'sim-latency'),

@@ -25,6 +25,7 @@ async function main() {
   const app = { cfg, view, socket: null, metrics: {}, latency: null, pose: null, posesSent: 0, errors: [] };
   const hud = new Hud(hudRoot, {
     onParams: (params) => app.socket?.control('set_params', params),
+    onControl: (op) => app.socket?.control(op),
     onToggle: (key, on) => {
       if (key === 'temperature') { view.options.mode = on ? 'temperature' : 'metal'; hud.showLegend(on, view.options.colormapRange); }
       if (key === 'raw') view.options.raw = on;
@@ -104,7 +105,7 @@ async function main() {
   const frame = () => {
     const t = now();
     poses.tick();
-    view.render(t);
+    if (!app.renderPaused) view.render(t);
     if (t - lastHud > 0.2) {
       lastHud = t;
       const tip = view.torch.tip, axis = view.torch.axis;
@@ -113,7 +114,7 @@ async function main() {
       hud.setTechnique(app.figures);
       const latest = view.interpolator.latest;
       hud.setSim({
-        rtf: app.metrics.rtf, fps: view.fps, latencyMs: app.latency === null ? NaN : app.latency * 1000,
+        status: app.state?.status, rtf: app.metrics.rtf, fps: view.fps, latencyMs: app.latency === null ? NaN : app.latency * 1000,
         particles: app.metrics.particles ?? latest?.count, pool: app.metrics.pool_particles,
         snapshots: app.socket?.snapshots ?? app.fed ?? 0,
       });

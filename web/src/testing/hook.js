@@ -19,7 +19,8 @@ export function installTestHook(app) {
     setTorch: (pose) => { view.setTorch(pose); },
     aimMouse: (ndcX, ndcY) => app.mouse?.aimAt(ndcX, ndcY),
     setOption: (k, v) => {
-      if (k === 'hideParticles') {
+      if (k === 'renderPaused') app.renderPaused = !!v; // isolates the pose clock from render load
+      else if (k === 'hideParticles') {
         view.particles.staticScene.visible = !v;
         view.particles.dynamicScene.visible = !v;
         view.fluid.lastStaticKey = null;
