@@ -52,8 +52,9 @@ struct WcsphDensity_Becker2007 {
 };
 
 // Pressure (optional), viscosity and gravity -> acceleration. With pressure off this is the
-// non-pressure force pass of DFSPH.
-template <bool kPressure>
+// non-pressure force pass of DFSPH. kVisc fixes the viscosity model at compile time (the launch
+// dispatches on the scene's model), so the pair loop carries no branch for unused laws.
+template <bool kPressure, int kVisc = -1>
 struct FluidForces {
   UniformGrid grid;
   SphKernel kernel;
@@ -72,6 +73,8 @@ struct FluidForces {
     const Vec3 vi = xyz(vi4);
     const float rho_i = density[i];
     const float dpi = vi4.w;
+    ExplicitViscosity visc = viscosity;
+    if (kVisc >= 0) visc.model = kVisc;
     Vec3 a = gravity;
     auto fluid = [&](uint32_t j, const Vec4& pj, Vec3 d, float r2) {
       if (j == i) return;
@@ -79,9 +82,15 @@ struct FluidForces {
       const Vec3 gw = kernel.gradW(d, r);
       const Vec4 vj4 = load_ro(vel + j);
       if (kPressure) a -= (pj.w * (dpi + vj4.w)) * gw;
-      if (viscosity.model != kViscNone) {
-        const float W = viscosity.needs_W() ? kernel.W(r) : 0.0f;
-        a += viscosity.accel(pj.w, rho_i, load_ro(density + j), vi - xyz(vj4), d, r2, gw, W);
+      if (visc.model == kViscArtificial) {
+        // Only approaching pairs feel it: the neighbour's density is loaded for those alone.
+        const Vec3 vij = vi - xyz(vj4);
+        if (dot(vij, d) < 0.0f)
+          a += Viscosity_Monaghan1992::accel(visc.coeff, visc.eps_h2, pj.w, rho_i, load_ro(density + j), vij, d,
+                                             r2, gw);
+      } else if (visc.model != kViscNone) {
+        const float W = visc.needs_W() ? kernel.W(r) : 0.0f;
+        a += visc.accel(pj.w, rho_i, load_ro(density + j), vi - xyz(vj4), d, r2, gw, W);
       }
     };
     auto boundary = [&](uint32_t, const Vec4& pb, Vec3 d, float r2) {

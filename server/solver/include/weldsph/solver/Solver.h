@@ -624,13 +624,26 @@ class Solver final : public SolverBase {
   void forces(bool with_pressure) {
     const Vec3 g{cfg_.gravity[0], cfg_.gravity[1], cfg_.gravity[2]};
     const ExplicitViscosity visc = ExplicitViscosity::make(cfg_, static_cast<float>(h_), static_cast<float>(dt_));
-    if (with_pressure) {
-      be_.for_each(n_fluid_, FluidForces<true>{grid_, kernel_, visc, cell_start_.get(), pos_.cur(), vel_.cur(),
-                                               density_.get(), accel_.get(), g});
-    } else {
-      be_.for_each(n_fluid_, FluidForces<false>{grid_, kernel_, visc, cell_start_.get(), pos_.cur(), vel_.cur(),
-                                                density_.get(), accel_.get(), g});
+    if (with_pressure)
+      launch_forces<true>(visc, g);
+    else
+      launch_forces<false>(visc, g);
+  }
+
+  template <bool kPressure>
+  void launch_forces(const ExplicitViscosity& visc, Vec3 g) {
+    switch (visc.model) {
+      case kViscNone: return launch_forces_with<kPressure, kViscNone>(visc, g);
+      case kViscLaminar: return launch_forces_with<kPressure, kViscLaminar>(visc, g);
+      case kViscArtificial: return launch_forces_with<kPressure, kViscArtificial>(visc, g);
+      default: return launch_forces_with<kPressure, kViscXsph>(visc, g);
     }
+  }
+
+  template <bool kPressure, int kVisc>
+  void launch_forces_with(const ExplicitViscosity& visc, Vec3 g) {
+    be_.for_each(n_fluid_, FluidForces<kPressure, kVisc>{grid_, kernel_, visc, cell_start_.get(), pos_.cur(),
+                                                         vel_.cur(), density_.get(), accel_.get(), g});
   }
 
   void dfsph_non_pressure_forces() {
