@@ -40,10 +40,12 @@ class SessionPool:
             heapq.heappush(self._heap, (time.monotonic(), next(self._seq), session))
             self._cv.notify()
 
-    def close(self) -> None:
+    def close(self, timeout: float = 5.0) -> None:
         with self._cv:
             self._closed = True
             self._cv.notify_all()
+        for t in self._pool:
+            t.join(timeout)
 
     def _budget(self, tick_s: float) -> float:
         share = self.threads / max(self.threads, self._sessions)
@@ -92,5 +94,5 @@ class ThreadPerSession:
             if delay > 0:
                 session._halt.wait(delay)
 
-    def close(self) -> None:
-        pass
+    def close(self, timeout: float = 5.0) -> None:
+        pass                  # each thread ends with its session (Session.join waits for it)

@@ -27,10 +27,6 @@ log = logging.getLogger("weldsph.worker.session")
 SLICES_PER_TICK = 4         # torch interpolation points per tick
 MAX_LAG_S = 0.25            # simulation lag beyond this is dropped (reported through the RTF)
 MAX_STEPS_PER_SLICE = 10000
-# The protocol's compressor (weldsph.protocol.compress) shares one zstd compressor object per
-# process, and zstd compressor objects are not thread-safe: concurrent encodes from session threads
-# corrupt memory. Encodes are serialised here until the codec keeps one compressor per thread.
-ENCODE_LOCK = threading.Lock()
 
 
 class Command:
@@ -105,18 +101,16 @@ class Session:
         with self._lock:
             if self.encoder.frame is None:
                 raise ValueError("no frame encoded yet")
-            with ENCODE_LOCK:
-                return self.encoder.key_frame(), int(self.encoder.frame)
+            return self.encoder.key_frame(), int(self.encoder.frame)
 
     def _publish_frame(self, now: float) -> None:
         with self._lock:
             f = self.adapter.frame()
             base = self.encoder.frame
             self.frame_no += 1
-            with ENCODE_LOCK:
-                data = self.encoder.encode(f.ids, f.positions, f.temperature, f.phase,
-                                           f.material, self.adapter.time, self.frame_no,
-                                           key=self._need_key)
+            data = self.encoder.encode(f.ids, f.positions, f.temperature, f.phase,
+                                       f.material, self.adapter.time, self.frame_no,
+                                       key=self._need_key)
             key = bool(self.encoder.last_info.get("key", True))
         self._need_key = False
         self.publish("snapshot", data, key=key, frame=self.frame_no,
@@ -269,9 +263,11 @@ class Session:
             self.publish("event", {"event": "ended", "reason": self.end_reason,
                                    "message": self.end_message, "results": self.results()})
         finally:
-            self._finished.set()
-            if self.on_end:
-                self.on_end(self)
+            try:
+                if self.on_end:
+                    self.on_end(self)
+            finally:
+                self._finished.set()    # last: join() returns once nothing of ours runs
 
     def _drain_inputs(self) -> None:
         while self._torch_in:
