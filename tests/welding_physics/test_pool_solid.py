@@ -94,3 +94,46 @@ def test_set_solid_checks_its_input(backend, threads):
         assert "one per particle" in str(exc)
     else:
         raise AssertionError("a wrong-sized mask must be refused")
+
+
+def test_spinning_cluster_keeps_its_shape_and_angular_momentum(backend, threads):
+    """Zero gravity: the detached droplet spun about z keeps its shape (exact rotation about the
+    centre of mass), its centre of mass and its angular momentum."""
+    sc = solid_scene()
+    sc.solver.gravity = [0.0, 0.0, 0.0]
+    sim = Simulation(sc, backend, threads=threads)
+    n = sim._s.count_total
+    base = np.zeros(n, bool)
+    base[sim.body_slices["base"]] = True
+    sim.set_solid(solid=np.ones(n, bool), fixed=base)
+    drop = sim.body_slices["droplet"]
+    x0 = sim.get("position", include_dropped=True).astype(np.float64)
+    c0 = x0[drop].mean(axis=0)
+    w = 20.0   # rad/s about z through the centre of mass
+    v = np.zeros_like(x0)
+    r = x0[drop] - c0
+    v[drop, 0] = -w * r[:, 1]
+    v[drop, 1] = w * r[:, 0]
+    sim.set("velocity", v)
+
+    def spin(x, u):
+        d = x[drop] - x[drop].mean(axis=0)
+        return np.cross(d, u[drop]).sum(axis=0)
+
+    L0 = spin(x0, v)
+    sim.advance(0.05)   # one rad
+    x1 = sim.get("position", include_dropped=True).astype(np.float64)
+    v1 = sim.get("velocity", include_dropped=True).astype(np.float64)
+    L1 = spin(x1, v1)
+    shear = np.abs(pair_distances(x1[drop]) - pair_distances(x0[drop])).max()
+    print(f"[{backend}] spinning droplet: L_z {L0[2]:.4g} -> {L1[2]:.4g} (per unit mass), centre moved "
+          f"{np.linalg.norm(x1[drop].mean(axis=0) - c0) * 1e6:.2f} um, largest pair-distance change "
+          f"{shear * 1e6:.2f} um over {sim.steps} steps")
+    # the vector L, to the second-order drift of turning the positions but not the velocities
+    # between projections (~1 % per radian at w dt = 0.02)
+    np.testing.assert_allclose(L1, L0, rtol=0, atol=0.02 * np.linalg.norm(L0))
+    assert np.linalg.norm(x1[drop].mean(axis=0) - c0) < 0.01 * S
+    assert shear < 1e-3 * S       # exact rotation about the centre of mass: no dilation
+    # it did turn: a point off the axis moved by about its radius times one radian
+    k = int(np.argmax(np.linalg.norm(r[:, :2], axis=1)))
+    assert np.linalg.norm(x1[drop][k] - x0[drop][k]) > 0.5 * np.linalg.norm(r[k, :2])

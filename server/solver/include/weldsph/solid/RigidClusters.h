@@ -194,7 +194,7 @@ struct ClusterAngular {
   const uint32_t* label;
   const uint32_t* slot_of_id;
   ClusterTable t;
-  float particle_inertia;  // of one particle about its own centre, m s^2 / 6 per unit mass
+  float particle_inertia;  // added to I per particle (per unit mass), a regulariser
   WELDSPH_HD void operator()(uint32_t i) const {
     const uint32_t l = label[i];
     if (!detached(l)) return;
@@ -242,24 +242,57 @@ struct ClusterSolve {
   }
 };
 
+// Rigid velocity field; also the position correction that turns the integrator's straight
+// step x += dt v into the exact rotation about the centre of mass (Rodrigues), so the shape is
+// kept to rounding instead of dilating by (w dt)^2 / 2 per step.
 struct ClusterVelocity {
   const Vec4* pos;
   Vec4* vel;
   const uint32_t* label;
   const uint32_t* slot_of_id;
   ClusterTable t;
+  float dt;
+  Vec4* correction;
   WELDSPH_HD void operator()(uint32_t i) const {
     const uint32_t l = label[i];
     if (!detached(l)) return;
     const uint32_t r = slot_of_id[l - 1u];
     Vec3 V;
     const Vec3 d = cluster_offset(pos, t, i, r, V);
-    const Vec4 w = t.s2[r];
+    const Vec4 w4 = t.s2[r];
+    const Vec3 w{w4.x, w4.y, w4.z};
+    const Vec3 wxd{w.y * d.z - w.z * d.y, w.z * d.x - w.x * d.z, w.x * d.y - w.y * d.x};
     Vec4 v = vel[i];
-    v.x = V.x + (w.y * d.z - w.z * d.y);
-    v.y = V.y + (w.z * d.x - w.x * d.z);
-    v.z = V.z + (w.x * d.y - w.y * d.x);
+    v.x = V.x + wxd.x;
+    v.y = V.y + wxd.y;
+    v.z = V.z + wxd.z;
     vel[i] = v;
+    const float wn = sqrtf(norm2(w));
+    Vec3 c{0.0f, 0.0f, 0.0f};
+    if (wn > 0.0f) {
+      const float th = wn * dt;
+      const Vec3 k = (1.0f / wn) * w;
+      const Vec3 kxd = (1.0f / wn) * wxd;
+      const Vec3 Rd = cosf(th) * d + sinf(th) * kxd + ((1.0f - cosf(th)) * dot(k, d)) * k;
+      c = Rd - d - dt * wxd;
+    }
+    correction[i] = Vec4{c.x, c.y, c.z, 0.0f};
+  }
+};
+
+// After the integrator: x += correction for the particles of detached clusters.
+struct ClusterRotate {
+  const uint32_t* label;
+  const Vec4* correction;
+  Vec4* pos;
+  WELDSPH_HD void operator()(uint32_t i) const {
+    if (!detached(label[i])) return;
+    const Vec4 c = correction[i];
+    Vec4 p = pos[i];
+    p.x += c.x;
+    p.y += c.y;
+    p.z += c.z;
+    pos[i] = p;
   }
 };
 

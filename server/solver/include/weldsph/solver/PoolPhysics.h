@@ -111,7 +111,7 @@ class PoolPhysics {
     if (cfg.rigid_clusters) {
       label_ = Buffer<B, uint32_t>(be, n);
       slot_of_id_ = Buffer<B, uint32_t>(be, n);
-      for (auto* s : {&c0_, &c1_, &c2_, &c3_, &c4_}) *s = Buffer<B, Vec4>(be, n);
+      for (auto* s : {&c0_, &c1_, &c2_, &c3_, &c4_, &rot_}) *s = Buffer<B, Vec4>(be, n);
     }
   }
 
@@ -218,10 +218,21 @@ class PoolPhysics {
     for (auto* s : {&c0_, &c1_, &c2_, &c3_, &c4_}) be_->fill_bytes(s->get(), 0, size_t(n) * sizeof(Vec4));
     const ClusterTable t{c0_.get(), c1_.get(), c2_.get(), c3_.get(), c4_.get()};
     be_->for_each(n, ClusterMoments{c.pos, c.vel, label_.get(), slot_of_id_.get(), t});
-    const float own = cfg_.spacing * cfg_.spacing / 6.0f;  // a cube of side s about its centre
+    // Point masses: the particle velocities carry no spin, so a cube's own inertia (s^2 / 6) in I
+    // would shed that share of L at every projection. A 1e-4 fraction of it only keeps I
+    // invertible for clusters on a line (two particles).
+    const float own = 1e-4f * cfg_.spacing * cfg_.spacing / 6.0f;
     be_->for_each(n, ClusterAngular{c.pos, c.vel, label_.get(), slot_of_id_.get(), t, own});
     be_->for_each(n, ClusterSolve{label_.get(), c.id, t});
-    be_->for_each(n, ClusterVelocity{c.pos, c.vel, label_.get(), slot_of_id_.get(), t});
+    be_->for_each(n, ClusterVelocity{c.pos, c.vel, label_.get(), slot_of_id_.get(), t, c.dt, rot_.get()});
+    rotate_pending_ = true;
+  }
+
+  // ---- after the integrator: detached clusters turn exactly (see ClusterVelocity) -----------
+  void after_integrate(const PoolContext& c) {
+    if (!rotate_pending_) return;
+    rotate_pending_ = false;
+    be_->for_each(c.n_fluid, ClusterRotate{label_.get(), rot_.get(), c.pos});
   }
 
  private:
@@ -232,7 +243,8 @@ class PoolPhysics {
   Buffer<B, float> gamma_, slope_, mu_;
   Buffer<B, Vec4> b_, r_, z_, p_, q_, inv_a_, inv_b_;
   Buffer<B, uint32_t> label_, slot_of_id_;
-  Buffer<B, Vec4> c0_, c1_, c2_, c3_, c4_;
+  Buffer<B, Vec4> c0_, c1_, c2_, c3_, c4_, rot_;
+  bool rotate_pending_ = false;
 };
 
 }  // namespace weldsph

@@ -879,7 +879,10 @@ class Solver final : public SolverBase {
         pool_viscosity_pass();
         pool_hold_pass();
       }
-      run_pass("integrate", [&] { integrate(!v_passes); });
+      run_pass("integrate", [&] {
+        integrate(!v_passes);
+        pool_.after_integrate(pool_context());  // exact turn of rigid clusters (if any moved)
+      });
     } else {
       run_pass("sort", [&] { sort(); });
       heat_stage(remaining);
@@ -900,7 +903,10 @@ class Solver final : public SolverBase {
       });
       total_pressure_iterations_ += last_pressure_iterations_;
       pool_hold_pass();
-      run_pass("integrate", [&] { integrate(false); });
+      run_pass("integrate", [&] {
+        integrate(false);
+        pool_.after_integrate(pool_context());  // exact turn of rigid clusters (if any moved)
+      });
     }
     run_pass("checks", [&] { checks(); });
     time_ += dt_;
