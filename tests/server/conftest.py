@@ -16,13 +16,10 @@ import pytest
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-if importlib.util.find_spec("weldsph") is None:
+INSTALLED = importlib.util.find_spec("weldsph") is not None
+if not INSTALLED:
     sys.path.insert(0, str(REPO / "server"))
-sys.path.insert(0, str(HERE))
-
-import stand_in_solver  # noqa: E402
-
-STAND_IN = stand_in_solver.install()
+sys.path.insert(0, str(HERE))   # wsclient
 
 from weldsph.config import Settings  # noqa: E402
 
@@ -121,11 +118,25 @@ def service(tmp_path):
     worker.close()
 
 
+def weldsph_command(*args: str) -> list[str]:
+    """`weldsph <args>` as a child process of this interpreter."""
+    return [sys.executable, "-m", "weldsph.cli", *args]
+
+
+def child_env(extra: dict | None = None) -> dict:
+    """The environment of a service process: weldsph importable even before `make build`."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1", **(extra or {})}
+    if not INSTALLED:
+        env["PYTHONPATH"] = os.pathsep.join(
+            p for p in (str(REPO / "server"), os.environ.get("PYTHONPATH")) if p)
+    return env
+
+
 def spawn(args: list[str], tmp: Path, name: str, env: dict | None = None) -> subprocess.Popen:
     """A service process (`weldsph <args>`) with its output in tmp/<name>.log."""
-    env = {**os.environ, "PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1", **(env or {})}
+    env = child_env(env)
     log = open(tmp / f"{name}.log", "ab")
-    return subprocess.Popen([sys.executable, str(HERE / "run_with_solver.py"), *args],
+    return subprocess.Popen(weldsph_command(*args),
                             stdout=log, stderr=subprocess.STDOUT, env=env, cwd=str(REPO))
 
 

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 
-from conftest import HERE, INSTRUCTOR, REPO
+from conftest import INSTRUCTOR, REPO, child_env, weldsph_command
 
 SCRIPT = """\
 print("current ->", current(230)["current"])
@@ -27,9 +26,10 @@ def test_console_drives_a_live_session(service):
     sess = service.create_session(student="Ada")
     for token in (INSTRUCTOR, sess["student_token"]):
         out = subprocess.run(
-            [sys.executable, str(HERE / "run_with_solver.py"), "console", "--session", sess["id"],
-             "--url", service.url, "--token", token],
-            input=SCRIPT, capture_output=True, text=True, timeout=120, cwd=str(REPO))
+            weldsph_command("console", "--session", sess["id"], "--url", service.url,
+                            "--token", token),
+            input=SCRIPT, capture_output=True, text=True, timeout=120, cwd=str(REPO),
+            env=child_env())
         text = out.stdout + out.stderr
         assert out.returncode == 0, text
         for line in ("current -> 230.0", "voltage -> 26.5", "travel -> 0.007", "paused -> paused",
@@ -46,7 +46,7 @@ def test_console_drives_a_live_session(service):
 def test_console_refuses_a_bad_token(service):
     sess = service.create_session(student="Ada")
     out = subprocess.run(
-        [sys.executable, str(HERE / "run_with_solver.py"), "console", "--session", sess["id"],
-         "--url", service.url, "--token", "nope"],
-        input="", capture_output=True, text=True, timeout=60, cwd=str(REPO))
+        weldsph_command("console", "--session", sess["id"], "--url", service.url,
+                        "--token", "nope"),
+        input="", capture_output=True, text=True, timeout=60, cwd=str(REPO), env=child_env())
     assert out.returncode == 1 and "401" in out.stdout
