@@ -204,7 +204,9 @@ class ThermalField {
     if (!on_) return;
     pending_ += dt_fluid;
     const double interval = setup_.heat_interval > 0.0f ? double(setup_.heat_interval) : heat_limit_;
-    if (!(flush || pending_ >= interval * (1.0 - 1e-9))) return;
+    // Due when the next fluid step (about as long as this one) would carry it past the interval:
+    // heat then runs at <= interval, in one substep where interval <= its limit.
+    if (!(flush || pending_ + dt_fluid > interval * (1.0 + 1e-9))) return;
     const int nsub = static_cast<int>(std::max(1.0, std::ceil(pending_ / heat_limit_ - 1e-9)));
     const double dt = pending_ / nsub;
     pending_ = 0.0;
