@@ -32,6 +32,11 @@ def write_const_library(path):
                             liquidus=4100.0, boiling_point=6000.0,
                             conductivity_table=[[300.0, K], [3900.0, K]],
                             specific_heat_table=[[300.0, CP], [3900.0, CP]]),
+        # four times the conductivity: the composite bar (harmonic mean across the interface)
+        "const_solid_k4": dict(common, id=202, name="constant-property test metal, 4 k", solidus=4000.0,
+                               liquidus=4100.0, boiling_point=6000.0, conductivity_liquid=4 * K,
+                               conductivity_table=[[300.0, 4 * K], [3900.0, 4 * K]],
+                               specific_heat_table=[[300.0, CP], [3900.0, CP]]),
     })
 
 

@@ -186,3 +186,35 @@ def test_thermal_section_round_trips_through_files(tmp_path):
         assert np.all(sim.get("material")[sim.body_slices["part"]] == 1)
         assert np.all(sim.get("thermal_flags")[sim.body_slices["table"]] == 0)
         assert "surface_losses" in sim.pass_list()
+
+
+def test_composite_bar_reaches_the_series_resistance_steady_state(backend, const_library):
+    """Two materials (k and 4 k, per-particle material ids in one body) between ends held at
+    400 K and 300 K: in steady state the flux k dT/dx is the same on both sides (harmonic mean
+    across the interface) and the interface sits at (k1 T1 + k2 T2) / (k1 + k2) = 320 K."""
+    s, W, L = 1e-3, 4e-3, 8e-3
+    bar = Body.box("boundary", [0, 0, 0], [2 * L, W, W], s, name="bar")
+    ids = np.where(bar.positions[:, 0] < L, 201, 202)
+    bodies = [Body.box("boundary", [-3 * s, 0, 0], [0, W, W], s, name="hot"), bar,
+              Body.box("boundary", [2 * L, 0, 0], [2 * L + 3 * s, W, W], s, name="cold")]
+    th = {"library": const_library, "material": "const_solid", "temperature": 300.0,
+          "bodies": {"hot": {"temperature": 400.0, "fixed_temperature": True},
+                     "cold": {"temperature": 300.0, "fixed_temperature": True},
+                     "bar": {"material_ids": ids.tolist()}}}
+    sim = Simulation(heat_scene(bodies, s, th, [-6 * s, -3 * s, -3 * s], [2 * L + 6 * s, W + 3 * s, W + 3 * s],
+                                dt_max=1.0), backend=backend, threads=1)
+    wall = run_timed(sim, 30.0)
+    x = sim.get("position")[sim.body_slices["bar"]][:, 0]
+    T = sim.get("temperature")[sim.body_slices["bar"]]
+    left, right = (x > 1.5 * s) & (x < L - 1.5 * s), (x > L + 1.5 * s) & (x < 2 * L - 1.5 * s)
+    g1 = np.polyfit(x[left], T[left], 1)[0]
+    g2 = np.polyfit(x[right], T[right], 1)[0]
+    ratio = (4.0 * g2) / g1
+    # held planes at the end layers' centres: equal lengths L + s/2 on both sides
+    T_int = float(np.interp(L, np.sort(x), T[np.argsort(x)]))
+    print(f"\ncomposite bar: flux ratio k2 g2 / k1 g1 = {ratio:.4f}, interface {T_int:.2f} K (series 320 K), "
+          f"gradients {g1:.0f} / {g2:.0f} K/m, run time {wall:.2f} s [{backend}]")
+    assert abs(ratio - 1.0) < 0.02
+    # measured 324.4 K at 1 mm: the kernel-wide pairs straddling the interface see the harmonic
+    # mean, not their own series conductivity, a contact resistance worth ~0.4 mm of the low-k side
+    assert abs(T_int - 320.0) < 6.0
