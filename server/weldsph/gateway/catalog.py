@@ -29,9 +29,15 @@ def _welding_builtins() -> dict[str, dict]:
         except Exception:     # a broken file is the welding module's test failure, not ours
             continue
         desc = sc.config.get("description") or name
+        process = dataclasses.asdict(sc.process)
         out[name] = {"name": desc, "kind": "weld",
                      "spec": {"kind": "weld", "builtin": name, "spacing": sc.spacing,
-                              "process": dataclasses.asdict(sc.process)}}
+                              "process": process}}
+        # The same case at the file's coarse spacing: real time on a CPU box, for demos and tests.
+        coarse = load_scenario(name, coarse=True).spacing
+        out[f"{name}-coarse"] = {"name": f"{desc} (coarse, {coarse * 1e3:g} mm)", "kind": "weld",
+                                 "spec": {"kind": "weld", "builtin": name, "spacing": coarse,
+                                          "process": process}}
     return out
 
 
