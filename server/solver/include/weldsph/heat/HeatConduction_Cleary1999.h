@@ -44,7 +44,7 @@ struct ConductionSupport {
     const float count_r2 = kCountRadius * kCountRadius * kernel.h2;
     auto add = [&](uint32_t j, const Vec4&, Vec3, float r2) {
       if (r2 < count_r2) ++count;
-      if (conductivity[j] > 0.0f) g += kernel.W(sqrtf(r2));
+      if (load_ro(conductivity + j) > 0.0f) g += kernel.W(sqrtf(r2));
     };
     for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, add, add);
     gamma[i] = conductivity[i] > 0.0f ? g * volume : 0.0f;
@@ -77,12 +77,12 @@ struct HeatConduction_Cleary1999 {
     const float gi = gamma[i];
     float sum = 0.0f;
     auto add = [&](uint32_t j, const Vec4&, Vec3, float r2) {
-      const float kj = conductivity[j];
+      const float kj = load_ro(conductivity + j);   // read-only during the pass: cached loads
       if (j == i || !(kj > 0.0f)) return;
       const float r = sqrtf(r2);
       const float F = kernel.grad_factor(r) * r2 / (r2 + eta2);
       // scale <= 2: with heat_safety 0.5 the explicit step stays stable even where it peaks
-      sum += (8.0f * ki * kj / ((ki + kj) * fmaxf(gi + gamma[j], 1.0f))) * (Ti - temperature[j]) * F;
+      sum += (8.0f * ki * kj / ((ki + kj) * fmaxf(gi + load_ro(gamma + j), 1.0f))) * (Ti - load_ro(temperature + j)) * F;
     };
     for_each_neighbour(grid, cell_start, pos, xi, kernel.h2, add, add);
     dhdt[i] = sum * volume / tables.head[material[i]].density;
