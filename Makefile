@@ -56,7 +56,7 @@ define skbuild
 endef
 
 run: build
-	$(PY) -m weldsph run
+	$(PY) -m weldsph run $(RUN_ARGS)
 
 test: build-cuda browser
 	$(MAKE) --no-print-directory test-py test-js

@@ -6,6 +6,10 @@ import argparse
 import sys
 
 
+# The session `make run` opens: small enough to run in real time on a CPU-only box.
+DEMO_SCENARIO = "dam-break-coarse"
+
+
 def _service_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", help="HTTP bind host (default 127.0.0.1)")
     p.add_argument("--port", type=int, help="HTTP port (default 8000)")
@@ -134,20 +138,20 @@ def cmd_scenario(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="weldsph")
     sub = parser.add_subparsers(dest="command", required=True)
-    for name, doc in (("demo", "headless dam-break demo (weldsph.demo; --help for its options)"),
-                      ("run", "the main job; for now the headless demo")):
-        p = sub.add_parser(name, help=doc, add_help=False)
-        p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("demo", help="headless dam-break demo (weldsph.demo; --help for its options)",
+                       add_help=False)
+    p.set_defaults(func=cmd_demo)
     for name, fn, doc in (("gateway", cmd_gateway, "REST + WebSocket gateway"),
                           ("worker", cmd_worker, "simulation worker (Zenoh)"),
-                          ("serve", cmd_serve, "worker and gateway on the embedded default")):
+                          ("serve", cmd_serve, "worker and gateway on the embedded default"),
+                          ("run", cmd_serve, "the main job (make run): serve with a demo session")):
         p = sub.add_parser(name, help=doc)
         _service_args(p)
         p.set_defaults(func=fn)
-        if name == "serve":
-            p.add_argument("--demo", nargs="?", const="dam-break-coarse", default=None,
-                           metavar="SCENARIO",
-                           help="open a session of SCENARIO (dam-break-coarse) once up and "
+        if name in ("serve", "run"):
+            p.add_argument("--demo", nargs="?", const=DEMO_SCENARIO,
+                           default=DEMO_SCENARIO if name == "run" else None, metavar="SCENARIO",
+                           help=f"open a session of SCENARIO ({DEMO_SCENARIO}) once up and "
                                 "print its links")
     p = sub.add_parser("scenario", help="welding scenarios headless (weldsph.scenarios.runner)")
     ssub = p.add_subparsers(dest="scenario_command", required=True)
@@ -165,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv and argv[0] in ("demo", "run"):
+    if argv and argv[0] == "demo":
         # The demo owns its options (python -m weldsph demo --help).
         from weldsph.demo import main as demo_main
         return demo_main(argv[1:])
