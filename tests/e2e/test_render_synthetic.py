@@ -85,6 +85,7 @@ def test_temperature_map_and_raw_particles(page, static_site, artifacts):
 def test_static_particles_are_cached(small_page, static_site):
     page = small_page
     open_student(page, static_site.url)
+    page.add_style_tag(content=HIDE_HUD)  # at 480 x 300 the panels would catch the mouse
     f = feed_plate(page, frames=20)
     s = stats(page)
     n = len(f["ids"])
@@ -105,6 +106,7 @@ def test_static_particles_are_cached(small_page, static_site):
 def test_mouse_torch_on_the_surface(small_page, static_site):
     page = small_page
     open_student(page, static_site.url)
+    page.add_style_tag(content=HIDE_HUD)  # at 480 x 300 the panels would catch the mouse
     feed_plate(page, pool_radius=0.0001)  # a flat cold plate, top at z = 4 mm
     page.evaluate("() => __weldsph.aimMouse(0, 0)")
     wait_for(lambda: stats(page)["figures"] and abs(stats(page)["figures"]["ctwdMm"] - 15) < 0.3, 5,

@@ -44,7 +44,9 @@ async function main() {
   const onPose = (pose) => {
     app.pose = pose;
     view.setTorch(pose);
-    estimator.add(now(), pose.tip);
+    // travel is the motion of the arc spot on the work, not of the tip: tilting the torch moves
+    // the tip without moving the weld
+    estimator.add(now(), view.surface.raycast(pose.tip, pose.axis, 0.2) ?? pose.tip);
     poses.update(pose);
   };
 
