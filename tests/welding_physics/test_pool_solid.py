@@ -137,3 +137,33 @@ def test_spinning_cluster_keeps_its_shape_and_angular_momentum(backend, threads)
     # it did turn: a point off the axis moved by about its radius times one radian
     k = int(np.argmax(np.linalg.norm(r[:, :2], axis=1)))
     assert np.linalg.norm(x1[drop][k] - x0[drop][k]) > 0.5 * np.linalg.norm(r[k, :2])
+
+
+def test_liquid_rests_on_held_solid_as_on_a_wall(backend, threads):
+    """Held solid particles are a wall in the pressure solve (zero velocity, Akinci-style mirror):
+    a water column on a held solid floor stands as on a boundary floor instead of seeping through."""
+    s = 0.01
+
+    def column(held: bool):
+        solver = SolverSettings(spacing=s, viscosity="artificial", dt_max=5e-3)
+        domain = Domain.box([-0.05, -0.05, -0.05], [0.15, 0.1, 0.3])
+        water = Body.box("fluid", [0, 0, 0.04], [0.08, 0.04, 0.2], s, name="water")
+        walls = Body.box_walls([0, 0, 0], [0.08, 0.04, 0.3], s, 2, open_top=True, name="walls")
+        floor = Body.box("fluid" if held else "boundary", [0, 0, 0], [0.08, 0.04, 0.04], s, name="floor")
+        sim = Simulation(Scene(solver, domain, bodies=[water, floor, walls], sections={"pool": {"solid_hold": True}}),
+                         backend, threads=threads)
+        if held:
+            m = np.zeros(sim._s.count_total, bool)
+            m[sim.body_slices["floor"]] = True
+            sim.set_solid(solid=m, fixed=m)
+        sim.advance(0.5)
+        x = sim.get("position")[sim.body_slices["water"]]
+        return x[:, 2].min(), x[:, 2].mean(), sim.stats()["pressure_iterations_avg"]
+
+    zb, mb, ib = column(False)
+    zh, mh, ih = column(True)
+    print(f"[{backend}] water column on a boundary floor: min z {zb * 1e3:.1f} mm, mean {mb * 1e3:.1f} mm, "
+          f"{ib:.1f} it; on a held solid floor: min z {zh * 1e3:.1f} mm, mean {mh * 1e3:.1f} mm, {ih:.1f} it")
+    assert zh > 0.04 - 0.3 * s           # nothing sinks into the floor (its top is z = 40 mm)
+    assert abs(mh - mb) < 0.1 * s
+    assert ih < 2 * ib + 5

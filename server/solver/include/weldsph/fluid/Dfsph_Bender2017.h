@@ -104,8 +104,14 @@ struct DfsphStiffnessUpdate {
   uint16_t min_neighbours;
   int warm;
   float warm_factor;
+  const uint8_t* flags = nullptr;  // held solid particles (kFlagHeld): k = 0, a wall (Akinci mirror)
 
   WELDSPH_HD SumAccum operator()(uint32_t i) const {
+    if (flags && (flags[i] & kFlagHeld)) {
+      k_step[i] = 0.0f;
+      kappa[i] = 0.0f;
+      return SumAccum{0.0f, 0.0f};
+    }
     const float rate = DfsphDensityRate::eval(grid, kernel, cell_start, pos, vel, i, inv_rest_density);
     float residual;
     if (mode == 0) {
@@ -137,8 +143,10 @@ struct DfsphVelocityUpdate {
   const float* k_step;
   float inv_rest_density;
   float inv_dt;
+  const uint8_t* flags = nullptr;  // held solid particles (kFlagHeld) keep v = 0: a rigid wall
 
   WELDSPH_HD void operator()(uint32_t i) const {
+    if (flags && (flags[i] & kFlagHeld)) return;
     const Vec3 xi = xyz(pos[i]);
     const float ki = k_step[i];
     Vec3 dv{0.0f, 0.0f, 0.0f};

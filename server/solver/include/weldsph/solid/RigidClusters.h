@@ -36,7 +36,7 @@ struct CountAccum {
   uint32_t n;
   uint32_t pad;
   WELDSPH_HD static CountAccum identity() { return CountAccum{0u, 0u}; }
-  WELDSPH_HD static CountAccum combine(CountAccum a, CountAccum b) { return CountAccum{a.n + b.n, 0u}; }
+  WELDSPH_HD static CountAccum combine(CountAccum a, CountAccum b) { return CountAccum{a.n + b.n, a.pad + b.pad}; }
 };
 
 // slot_of_id[id] = current (sorted) slot.
@@ -103,7 +103,8 @@ struct ClusterLabelPropagate {
   }
 };
 
-// Held flag from the labels; returns the number of detached solid particles.
+// Held flag from the labels; returns the number of detached solid particles (n) and of held
+// ones (pad).
 struct ClusterFlags {
   const uint32_t* label;
   uint8_t* flags;
@@ -113,17 +114,19 @@ struct ClusterFlags {
     const bool held = l == 0u;
     if (held) f |= kFlagHeld;
     flags[i] = f;
-    return CountAccum{(l != kNoLabel && !held) ? 1u : 0u, 0u};
+    return CountAccum{(l != kNoLabel && !held) ? 1u : 0u, held ? 1u : 0u};
   }
 };
 
-// Every solid particle held (rigid clusters off: the thesis's freeze).
+// Every solid particle held (rigid clusters off: the thesis's freeze); returns the held count (n).
 struct HoldAllSolid {
   uint8_t* flags;
-  WELDSPH_HD void operator()(uint32_t i) const {
+  WELDSPH_HD CountAccum operator()(uint32_t i) const {
     uint8_t f = flags[i] & uint8_t(~kFlagHeld);
-    if ((f & kFlagSolid) && !(f & kFlagDropped)) f |= kFlagHeld;
+    const bool held = (f & kFlagSolid) && !(f & kFlagDropped);
+    if (held) f |= kFlagHeld;
     flags[i] = f;
+    return CountAccum{held ? 1u : 0u, 0u};
   }
 };
 

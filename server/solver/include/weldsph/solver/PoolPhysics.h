@@ -87,6 +87,7 @@ class PoolPhysics {
     int64_t viscosity_iterations_total = 0;
     int cluster_iterations = 0;
     uint32_t detached_particles = 0;
+    uint32_t held_particles = 0;
   };
 
   void allocate(B* be, const SolverConfig& cfg, uint32_t capacity, bool heat) {
@@ -127,6 +128,7 @@ class PoolPhysics {
   bool surface_forces_on() const { return cfg_.surface_tension || cfg_.marangoni; }
   bool solid_on() const { return cfg_.solid_hold || cfg_.rigid_clusters; }
   const Report& report() const { return report_; }
+  uint32_t held() const { return solid_on() ? report_.held_particles : 0u; }
 
   // ---- after the density pass: which solid particles are held ------------------------------
   void solid_state(const PoolContext& c) {
@@ -135,7 +137,8 @@ class PoolPhysics {
 
   void clusters(const PoolContext& c) {
     if (!cfg_.rigid_clusters) {
-      be_->for_each(c.n_fluid, HoldAllSolid{c.flags});
+      report_.held_particles = be_->template reduce<CountAccum>(c.n_fluid, HoldAllSolid{c.flags}).n;
+      report_.detached_particles = 0;
       return;
     }
     const float link = fminf(cfg_.cluster_link * cfg_.spacing, c.kernel.h);
@@ -154,7 +157,9 @@ class PoolPhysics {
                           std::to_string(cfg_.cluster_max_iterations) + " sweeps");
     }
     report_.cluster_iterations = it;
-    report_.detached_particles = be_->template reduce<CountAccum>(c.n_fluid, ClusterFlags{label_.get(), c.flags}).n;
+    const CountAccum k = be_->template reduce<CountAccum>(c.n_fluid, ClusterFlags{label_.get(), c.flags});
+    report_.detached_particles = k.n;
+    report_.held_particles = k.pad;
   }
 
   // ---- non-pressure forces: accel += surface tension, accel += Marangoni ------------------
@@ -211,6 +216,8 @@ class PoolPhysics {
   }
 
   // ---- after the pressure solve: held particles stop, detached clusters move rigidly --------
+  void hold(const PoolContext& c) { be_->for_each(c.n_fluid, SolidHold{c.flags, c.vel, nullptr}); }
+
   void hold_and_rigid(const PoolContext& c) {
     be_->for_each(c.n_fluid, SolidHold{c.flags, c.vel, nullptr});
     if (!cfg_.rigid_clusters || report_.detached_particles == 0) return;

@@ -366,7 +366,8 @@ class Solver final : public SolverBase {
             {"viscosity_iterations_avg", steps_ ? double(r.viscosity_iterations_total) / steps_ : 0.0},
             {"viscosity_residual", r.viscosity_residual},
             {"cluster_iterations", double(r.cluster_iterations)},
-            {"detached_particles", double(r.detached_particles)}};
+            {"detached_particles", double(r.detached_particles)},
+            {"held_particles", double(r.held_particles)}};
   }
 
   std::string backend() const override { return B::kName; }
@@ -714,9 +715,11 @@ class Solver final : public SolverBase {
     if (cfg_.marangoni) run_pass("marangoni", [&] { pool_.marangoni(c); });
   }
 
-  // Velocity passes after the explicit forces were applied: implicit viscosity.
+  // Velocity passes after the explicit forces were applied: implicit viscosity; then held solid
+  // particles start the pressure solve at rest (gravity was added to every particle).
   void pool_viscosity_pass() {
     if (cfg_.viscosity_implicit) run_pass("viscosity_implicit", [&] { pool_.implicit_viscosity(pool_context()); });
+    if (pool_.solid_on()) run_pass("solid_hold", [&] { pool_.hold(pool_context()); });
   }
 
   void pool_hold_pass() {
@@ -729,11 +732,13 @@ class Solver final : public SolverBase {
   int dfsph_solve(PingPong<B, float>& kappa, int mode, float tolerance, int min_it, int max_it, double& error) {
     const float dt = static_cast<float>(dt_);
     const float inv_rho0 = 1.0f / cfg_.rest_density;
-    const DfsphVelocityUpdate update{grid_, kernel_, cell_start_.get(), pos_.cur(), vel_.cur(), k_step_.get(),
-                                     inv_rho0, 1.0f / dt};
+    DfsphVelocityUpdate update{grid_, kernel_, cell_start_.get(), pos_.cur(), vel_.cur(), k_step_.get(),
+                               inv_rho0, 1.0f / dt};
+    if (pool_.solid_on()) update.flags = flags_.cur();  // held solid: a wall with its own pressure
     DfsphStiffnessUpdate stiffness{grid_,       kernel_,       cell_start_.get(), pos_.cur(), vel_.cur(),
                                    density_.get(), alpha_.get(), nbrs_.get(),     kappa.cur(), k_step_.get(),
                                    inv_rho0,    dt,            mode,              min_neighbours(), 1, warm_factor()};
+    if (pool_.solid_on()) stiffness.flags = flags_.cur();
     be_.template reduce<SumAccum>(n_fluid_, stiffness);
     be_.for_each(n_fluid_, update);
     stiffness.warm = 0;
@@ -743,7 +748,8 @@ class Solver final : public SolverBase {
       const SumAccum r = be_.template reduce<SumAccum>(n_fluid_, stiffness);
       be_.for_each(n_fluid_, update);
       ++it;
-      error = n_fluid_ ? r.sum / n_fluid_ : 0.0;
+      const uint32_t moving = n_fluid_ - std::min(n_fluid_, pool_.held());  // held solid: no residual
+      error = moving ? r.sum / moving : 0.0;
       if (!std::isfinite(error)) break;  // the checks pass names the particle
       if (error <= tolerance && it >= min_it) break;
     }
