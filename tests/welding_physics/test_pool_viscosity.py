@@ -71,3 +71,39 @@ def test_explicit_viscosity_cannot_take_the_fluid_step(backend, threads):
     sim = Simulation(block_scene(False, viscosity="laminar"), backend, threads=threads)
     with pytest.raises(SolverError, match="viscous"):
         sim.step(1)
+
+
+def sheared_metal(backend, threads, temperature):
+    """A mild-steel block at `temperature` (heat on, zero gravity) with a shear wave v_x(z)."""
+    from weldsph.welding.materials import get_material
+    m = get_material("mild_steel")
+    s = 0.5e-3
+    solver = SolverSettings(spacing=s, viscosity="none", gravity=[0.0, 0.0, 0.0], max_velocity=0.5, dt_max=2e-4)
+    domain = Domain.box([-4 * s] * 3, [12 * s] * 3)
+    from weldsph.solver.scene import FluidMaterial
+    block = Body.box("fluid", [0, 0, 0], [8 * s, 8 * s, 8 * s], s, name="block")
+    scene = Scene(solver, domain, FluidMaterial(rest_density=m.density), [block],
+                  sections={"thermal": {"material": "mild_steel", "temperature": temperature},
+                            "pool": {"viscosity_implicit": True, "viscosity_tolerance": 1e-4}})
+    sim = Simulation(scene, backend, threads=threads)
+    x = sim.get("position")
+    v = np.zeros_like(x)
+    # zero momentum and angular momentum (a linear shear would carry a rigid rotation along)
+    z = x[:, 2] - x[:, 2].mean()
+    v[:, 0] = 0.1 * np.cos(2 * np.pi * z / (8 * s))
+    v[:, 0] -= v[:, 0].mean()
+    sim.set("velocity", v)
+    sim.step(5)
+    u = sim.get("velocity")[:, 0]
+    return float(np.abs(u).max() / np.abs(v[:, 0]).max()), sim
+
+
+def test_viscosity_rises_as_the_liquid_fraction_falls(backend, threads):
+    """mu(f) from the material tables: the same shear survives in liquid steel (6 mPa s) and is
+    damped out in the mushy zone near the solidus (f = 0.1: 60 Pa s, 1e4 x the liquid)."""
+    liquid, sim = sheared_metal(backend, threads, 1850.0)
+    mushy, _ = sheared_metal(backend, threads, 1755.0)
+    print(f"[{backend}] shear left after 5 steps of {sim.dt:.2g} s: liquid {liquid:.3f}, mushy (f = 0.1) {mushy:.3f}; "
+          f"CG {sim.pool_stats()['viscosity_iterations_avg']:.1f} it/step")
+    assert liquid > 0.5
+    assert mushy < 0.2 * liquid
