@@ -168,7 +168,7 @@ class PoolPhysics {
     be_->for_each(c.n_fluid, SurfaceTension_Akinci2013{c.grid, c.kernel, c.cell_start, c.pos, c.density,
                                                        normal_.get(), tables_on(c) ? gamma_.get() : nullptr,
                                                        cfg_.surface_tension_coefficient, cfg_.rest_density,
-                                                       cfg_.adhesion, c.accel});
+                                                       cfg_.adhesion, c.accel, solid_on() ? c.flags : nullptr});
   }
 
   void marangoni(const PoolContext& c) {
@@ -176,7 +176,7 @@ class PoolPhysics {
     if (!cfg_.surface_tension) surface_prepare(c);
     be_->for_each(c.n_fluid, Marangoni{c.grid, c.kernel, c.cell_start, c.pos, c.density, normal_.get(),
                                        c.temperature, tables_on(c) ? slope_.get() : nullptr,
-                                       cfg_.surface_tension_slope, c.accel});
+                                       cfg_.surface_tension_slope, c.accel, solid_on() ? c.flags : nullptr});
   }
 
   // ---- implicit viscosity on the velocities (after the explicit forces are applied) ---------

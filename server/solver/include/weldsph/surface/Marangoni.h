@@ -22,8 +22,10 @@ struct Marangoni {
   const float* slope;          // per particle d gamma/dT [N/(m K)], or null: slope0
   float slope0;
   Vec4* accel;
+  const uint8_t* flags = nullptr;  // held solid particles (kFlagHeld) get no force: they stay put
 
   WELDSPH_HD void operator()(uint32_t i) const {
+    if (flags && (flags[i] & kFlagHeld)) return;
     const Vec4 ni = normal[i];
     const float gc = ni.w;
     const float rho_i = density[i];

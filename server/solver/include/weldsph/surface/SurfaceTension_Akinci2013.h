@@ -66,8 +66,10 @@ struct SurfaceTension_Akinci2013 {
   float rest_density;
   float adhesion;            // beta
   Vec4* accel;
+  const uint8_t* flags = nullptr;  // held solid particles (kFlagHeld) get no force: they stay put
 
   WELDSPH_HD void operator()(uint32_t i) const {
+    if (flags && (flags[i] & kFlagHeld)) return;
     const Vec3 xi = xyz(pos[i]);
     const Vec4 ni4 = normal[i];
     const Vec3 ni = xyz(ni4);
