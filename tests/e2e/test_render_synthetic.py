@@ -82,16 +82,25 @@ def test_temperature_map_and_raw_particles(page, static_site, artifacts):
     page.screenshot(path=str(artifacts / "synthetic-hud-legend.png"))
 
 
-def test_static_particles_are_cached(small_page, static_site):
+def test_static_particles_are_cached(small_page, static_site, artifacts):
     page = small_page
     open_student(page, static_site.url)
     page.add_style_tag(content=HIDE_HUD)  # at 480 x 300 the panels would catch the mouse
+    empty = shot(page, artifacts / "cache-empty.png", settle=1.0)
+    f = feed_plate(page, frames=1)
+    one = shot(page, artifacts / "cache-1-frame.png")  # everything dynamic
     f = feed_plate(page, frames=20)
     s = stats(page)
     n = len(f["ids"])
     hot = sum(1 for T, ph in zip(f["temperature"], f["phase"]) if T >= 1000 or ph != 0)
     assert s["particles"] == n
     assert s["staticParticles"] == n - hot and s["dynamicParticles"] == hot, s
+    cached = shot(page, artifacts / "cache-20-frames.png")  # plate from the cached layer
+    plate_px = (np.abs(one - empty).sum(-1) > 30).mean()
+    assert plate_px > 0.08, f"plate covers {plate_px:.1%}"
+    cached_px = (np.abs(cached - empty).sum(-1) > 30).mean()
+    assert cached_px > 0.9 * plate_px, f"cached layer shows {cached_px:.1%} vs {plate_px:.1%} uncached"
+    assert np.abs(cached - one).mean() < 6, "the cached static layer looks different from a full splat"
     time.sleep(1.0)  # let the view settle
     splats = stats(page)["staticSplats"]
     time.sleep(1.5)

@@ -44,7 +44,10 @@ export class SphereImpostorPass {
       renderer.setClearColor(0x000000, 0);
       renderer.clear(true, true, false);
     }
+    const auto = renderer.autoClear;
+    renderer.autoClear = false; // render() would otherwise wipe the restored static layer
     renderer.render(scene, camera);
+    renderer.autoClear = auto;
     scene.overrideMaterial = null;
   }
 }
