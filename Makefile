@@ -8,12 +8,10 @@ PIP      := $(PY) -m pip
 STAMP    := $(VENV)/.deps-stamp
 CUDA_PIN := nvidia-cuda-nvcc==13.0.88 nvidia-nvvm==13.0.88 nvidia-cuda-crt==13.0.88 \
             nvidia-cuda-runtime==13.0.88 nvidia-cuda-cccl==13.0.85
-CUDA_TOP := $(VENV)/lib/python3*/site-packages/nvidia/cu13
-
-# The CUDA compiler: a system nvcc if there is one, else the one from PyPI once installed.
-SYSTEM_NVCC := $(shell command -v nvcc 2>/dev/null)
-PYPI_NVCC    = $(firstword $(wildcard $(CUDA_TOP)/bin/nvcc))
-NVCC         = $(if $(SYSTEM_NVCC),$(SYSTEM_NVCC),$(PYPI_NVCC))
+# Shell snippet that prints the CUDA compiler: a system nvcc, else the one from PyPI in .venv.
+# (Evaluated by the shell at recipe time: make's own wildcard cache would miss a fresh install.)
+CUDA_TOP  := $(VENV)/lib/python3*/site-packages/nvidia/cu13
+FIND_NVCC  = { command -v nvcc || ls $(CUDA_TOP)/bin/nvcc 2>/dev/null | head -n 1; }
 
 .PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench validate clean help browser
 
@@ -37,10 +35,10 @@ venv: $(STAMP)
 # CUDA compiler, headers, CCCL and static runtime from PyPI, so that a machine without a GPU
 # (CI) still compiles the CUDA backend. Only needed where no system nvcc exists.
 cuda-toolchain: venv
-	@if [ -z "$(SYSTEM_NVCC)" ] && [ -z "$(PYPI_NVCC)" ]; then \
+	@if [ -z "$$($(FIND_NVCC))" ]; then \
 	  echo "installing the CUDA compiler from PyPI"; $(PIP) install -q $(CUDA_PIN); fi
 	@# nvcc.profile links from lib64; the PyPI wheels put libcudart_static.a and libcudadevrt.a in lib.
-	@for top in $(wildcard $(CUDA_TOP)); do [ -e $$top/lib64 ] || ln -s lib $$top/lib64; done
+	@for top in $(CUDA_TOP); do if [ -d $$top ] && [ ! -e $$top/lib64 ]; then ln -s lib $$top/lib64; fi; done
 
 # Builds (incrementally) and installs the package in editable mode. The CUDA backend is built
 # when a CUDA compiler is found; build-cuda requires it.
@@ -51,8 +49,9 @@ build-cuda: cuda-toolchain
 	$(call skbuild,ON)
 
 define skbuild
-	CUDACXX="$(NVCC)" WELDSPH_CUDA=$(1) $(PIP) install -q --no-build-isolation --no-deps \
-	  -C build-dir=build/$(if $(NVCC),cuda,cpu) -e server
+	nvcc="$$($(FIND_NVCC))"; kind=$$([ -n "$$nvcc" ] && echo cuda || echo cpu); \
+	CUDACXX="$$nvcc" WELDSPH_CUDA=$(1) $(PIP) install -q --no-build-isolation --no-deps \
+	  -C build-dir=build/$$kind -e server
 endef
 
 run: build
