@@ -11,7 +11,7 @@ CUDA_PIN := nvidia-cuda-nvcc==13.0.88 nvidia-nvvm==13.0.88 nvidia-cuda-crt==13.0
 # Shell snippet that prints the CUDA compiler: a system nvcc, else the one from PyPI in .venv.
 # (Evaluated by the shell at recipe time: make's own wildcard cache would miss a fresh install.)
 CUDA_TOP  := $(VENV)/lib/python3*/site-packages/nvidia/cu13
-FIND_NVCC  = { command -v nvcc || ls $(CUDA_TOP)/bin/nvcc 2>/dev/null | head -n 1; }
+FIND_NVCC  = { command -v nvcc || ls $(CURDIR)/$(CUDA_TOP)/bin/nvcc 2>/dev/null | head -n 1; }
 
 .PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench validate clean help browser
 
