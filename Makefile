@@ -13,7 +13,7 @@ CUDA_PIN := nvidia-cuda-nvcc==13.0.88 nvidia-nvvm==13.0.88 nvidia-cuda-crt==13.0
 CUDA_TOP  := $(VENV)/lib/python3*/site-packages/nvidia/cu13
 FIND_NVCC  = { command -v nvcc || ls $(CURDIR)/$(CUDA_TOP)/bin/nvcc 2>/dev/null | head -n 1; }
 
-.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench validate clean help browser
+.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench clean help browser
 
 all: build
 
@@ -21,7 +21,6 @@ help:
 	@echo "make run       build and start the main job (embedded default, 127.0.0.1)"
 	@echo "make test      install what is needed and run every test (compiles the CUDA backend too)"
 	@echo "make bench     benchmarks (BENCH_OUT=path.json)"
-	@echo "make validate  accuracy study under validation/out/"
 
 $(STAMP): server/pyproject.toml Makefile
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -72,11 +71,13 @@ test-py:
 test-js:
 	@if [ -f web/package.json ]; then cd web && npm ci --no-audit --no-fund -q && npm test; fi
 
+# Solver (dam break, per pass), heat pass, and snapshot codec (bytes/particle, encode/decode time).
+# BENCH_OUT names the solver JSON; the others are written beside it.
+BENCH_OUT ?= bench/out/bench.json
 bench: build
-	$(PY) -m weldsph.bench
-
-validate: build
-	$(PY) -m weldsph.validation
+	BENCH_OUT=$(BENCH_OUT) $(PY) -m weldsph.bench $(BENCH_ARGS)
+	BENCH_OUT=$(BENCH_OUT) $(PY) -m weldsph.bench.heat
+	$(PY) -m weldsph.bench.codec --json $(dir $(BENCH_OUT))codec.json
 
 clean:
 	rm -rf build $(VENV)
