@@ -33,7 +33,7 @@ def test_leap_drives_the_torch(small_page, live_service):
 
         # uncalibrated: the resting hand maps onto the workpiece centre, scaled to the workpiece
         cal = page.evaluate("() => __weldsph.app.leap.mapping.calibration")
-        lo, hi = (np.array(v) for v in page.evaluate("() => [__weldsph.app.view.box.lo, __weldsph.app.view.box.hi]"))
+        lo, hi = (np.array(v) for v in page.evaluate("() => [__weldsph.app.view.workpiece.lo, __weldsph.app.view.workpiece.hi]"))
         assert abs(cal["metresPerMm"] - max(hi[:2] - lo[:2]) / 250) < 1e-12, cal
         a = wait_for(lambda: (view_tip(),) if np.linalg.norm(view_tip() - cal["anchorView"]) < 1e-3 else None, 10,
                      what="torch at the anchor")[0]

@@ -113,7 +113,10 @@ def test_arc_melts_glowing_metal_live(page, live_service, artifacts):
     open_student(page, svc.url, f"session={s['id']}&token={s['student_token']}")
     wait_for(lambda: stats(page)["snapshots"] >= 3, 60, what="snapshots")
     page.add_style_tag(content=HIDE_HUD)
-    page.evaluate("() => __weldsph.aimMouse(0, 0)")
+    # aim at the middle of the workpiece's top face
+    page.evaluate("() => { const v = __weldsph.app.view, b = v.workpiece;"
+                  " const x = (b.lo[0] + b.hi[0]) / 2, y = (b.lo[1] + b.hi[1]) / 2 + v.spacing;"
+                  " return __weldsph.aimMouseAtScene([x, y, b.hi[2]]); }")
     page.keyboard.press("Space")
     wait_for(lambda: (stats(page)["metrics"] or {}).get("pool_particles", 0) > 0, 120,
              what="a molten pool")

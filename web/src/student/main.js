@@ -85,7 +85,7 @@ async function main() {
           if (app.fitLeap && app.leap) { // first frame after welcome: the workpiece is known
             app.fitLeap = false;
             view.camera.updateMatrixWorld();
-            const { lo, hi } = view.box;
+            const { lo, hi } = view.workpiece;
             app.leap.fitToScene(view.calibrationMarks().anchorWorld, Math.max(hi[0] - lo[0], hi[1] - lo[1]));
           }
         },

@@ -61,14 +61,36 @@ export class SessionView {
     this.workshop.scene.environment = this.env.pmremTex;
     this.workshop.scene.environmentIntensity = 0.6;
     this.surface = new SurfaceHeight(this.box, Math.max(spacing, 2e-4));
+    this.workpiece = { lo: lo.slice(), hi: hi.slice() };
+    this.framed = false; // the first snapshot frames the camera and the table on the particles
+    this.frameCamera(this.workpiece);
+  }
+
+  /** Camera looking at `bounds` (m) from the front, slightly from above and the right. */
+  frameCamera({ lo, hi }) {
     const c = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2];
     const span = Math.max(hi[0] - lo[0], hi[1] - lo[1], 0.02);
-    this.controls.target.set(c[0], c[1], hi[2] > lo[2] ? lo[2] + 0.5 * (hi[2] - lo[2]) : c[2]);
+    this.controls.target.set(c[0], c[1], c[2]);
     this.camera.position.set(c[0] + 0.1 * span, c[1] - 1.4 * span, c[2] + 1.0 * span);
-    this.camera.near = 0.002 * span * 10;
+    this.camera.near = 0.02 * span;
     this.camera.far = 20 * span + 1;
     this.camera.updateProjectionMatrix();
     this.controls.update();
+  }
+
+  /** The workpiece is what the particles occupy (the scene box is larger): table under it, camera on it. */
+  frameWorkpiece(f) {
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < f.count; i++) for (let k = 0; k < 3; k++) {
+      const v = f.positions[3 * i + k];
+      if (v < lo[k]) lo[k] = v;
+      if (v > hi[k]) hi[k] = v;
+    }
+    if (!(f.count > 0)) return;
+    this.workpiece = { lo, hi };
+    this.workshop.table.position.z = lo[2] - this.radius - 0.01; // slab 2 cm thick, top under the lowest particle
+    this.frameCamera(this.workpiece);
+    this.framed = true;
   }
 
   setSpacing(spacing) {
@@ -97,6 +119,7 @@ export class SessionView {
       ids: snap.ids, positions: snap.positions, temperature: snap.temperature, phase: snap.phase,
     }, now);
     if (!this.spacingKnown) this.estimateSpacing(f);
+    if (!this.framed) this.frameWorkpiece(f);
     this.layers.update(f, now, snap.changed);
     this.particles.updateStatic(f, this.layers);
     this.surfaceDirty = true;
@@ -202,7 +225,7 @@ export class SessionView {
 
   /** Reference marks for the Leap calibration: workpiece top centre and its far (+x) end. */
   calibrationMarks() {
-    const { lo, hi } = this.box;
+    const { lo, hi } = this.workpiece;
     const cy = (lo[1] + hi[1]) / 2;
     const cx = (lo[0] + hi[0]) / 2;
     const top = (x) => {

@@ -18,6 +18,12 @@ export function installTestHook(app) {
     },
     setTorch: (pose) => { view.setTorch(pose); },
     aimMouse: (ndcX, ndcY) => app.mouse?.aimAt(ndcX, ndcY),
+    /** Aims the mouse torch at the screen point where a scene point (m) appears. */
+    aimMouseAtScene(p) {
+      const v = view.camera.position.clone().set(p[0], p[1], p[2]).project(view.camera);
+      app.mouse?.aimAt(v.x, v.y);
+      return [v.x, v.y];
+    },
     setOption: (k, v) => {
       if (k === 'renderPaused') app.renderPaused = !!v; // isolates the pose clock from render load
       else if (k === 'hideParticles') {
