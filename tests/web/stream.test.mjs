@@ -178,3 +178,13 @@ test('interpolator: appended ids interpolate the old rows and reuse buffers', ()
   assert.equal(it.frames[1].positions.buffer, oldBuffer, 'the evicted frame\'s buffer is reused');
   assert.equal(it.frames[0].positions[0], 2, 'and the kept frame is intact');
 });
+
+test('interpolator: only the requested rows are computed', () => {
+  const it = new SnapshotInterpolator({ delayIntervals: 1.0 });
+  it.meanInterval = 0.1;
+  it.push(frame(0, [1, 2, 3], [0, 0, 0]), 0);
+  it.push(frame(0.1, [1, 2, 3], [1, 1, 1]), 0.1);
+  const s = it.sample(0.15, Uint32Array.of(1));
+  assert.ok(Math.abs(s.positions[3] - 0.5) < 1e-6);
+  assert.equal(s.count, 3);
+});

@@ -41,7 +41,7 @@ for (let k = 0; k < files.length; k++) {
   t.layers.push(performance.now() - t0);
   for (const frac of [0.25, 0.75]) { // two display frames per snapshot (60 Hz display)
     t0 = performance.now();
-    const s = interp.sample(now + interp.delay + frac / 30);
+    const s = interp.sample(now + interp.delay + frac / 30, layers.dynamicIndices);
     t.sample.push(performance.now() - t0);
     t0 = performance.now();
     const idx = layers.dynamicIndices;

@@ -104,9 +104,10 @@ export class SnapshotInterpolator {
 
   /**
    * Interpolated state at `now`: {count, ids, positions, temperature, phase, t, alpha}.
-   * The returned arrays are reused between calls.
+   * `rows` (optional): only these rows are computed (the dynamic particles; static ones do not
+   * move), the others hold stale values. The returned arrays are reused between calls.
    */
-  sample(now) {
+  sample(now, rows = null) {
     const br = this.bracket(now);
     if (!br) return null;
     const { a, b, alpha } = br;
@@ -121,7 +122,9 @@ export class SnapshotInterpolator {
     if (a === b || (map === undefined)) {
       P.set(b.positions); T.set(b.temperature);
     } else {
-      for (let j = 0; j < n; j++) {
+      const m = rows ? rows.length : n;
+      for (let k = 0; k < m; k++) {
+        const j = rows ? rows[k] : k;
         const i = map === null ? j : map[j];
         if (i < 0) {
           P[3 * j] = b.positions[3 * j]; P[3 * j + 1] = b.positions[3 * j + 1]; P[3 * j + 2] = b.positions[3 * j + 2];

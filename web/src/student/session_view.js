@@ -161,7 +161,7 @@ export class SessionView {
   render(now = performance.now() / 1000) {
     this.resize();
     this.controls.update();
-    const sample = this.interpolator.sample(now);
+    const sample = this.interpolator.sample(now, this.layers.dynamicIndices.length === this.layers.count ? null : this.layers.dynamicIndices);
     this.lastSample = sample;
     this.surfaceField(now);
     if (sample) {
