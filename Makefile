@@ -13,7 +13,7 @@ CUDA_PIN := nvidia-cuda-nvcc==13.0.88 nvidia-nvvm==13.0.88 nvidia-cuda-crt==13.0
 CUDA_TOP  := $(VENV)/lib/python3*/site-packages/nvidia/cu13
 FIND_NVCC  = { command -v nvcc || ls $(CURDIR)/$(CUDA_TOP)/bin/nvcc 2>/dev/null | head -n 1; }
 
-.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench clean help browser
+.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench clean help browser web-deps
 
 all: build
 
@@ -53,10 +53,10 @@ define skbuild
 	  -C build-dir=build/$$kind -e server
 endef
 
-run: build
+run: build web-deps
 	$(PY) -m weldsph run $(RUN_ARGS)
 
-test: build-cuda browser
+test: build-cuda browser web-deps
 	$(MAKE) --no-print-directory test-py test-js
 
 # Debian's chromium for the browser tests (tests/e2e): Playwright drives it, nothing is downloaded.
@@ -68,8 +68,17 @@ browser:
 test-py:
 	$(PY) -m pytest tests; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest collected no tests"; exit 1; fi; exit $$rc
 
-test-js:
-	@if [ -f web/package.json ]; then cd web && npm ci --no-audit --no-fund -q && npm test; fi
+test-js: web-deps
+	cd web && npm test
+
+# The web client's npm packages (three, leapjs, msgpack, fzstd), served by the gateway under
+# /vendor: needed by make run and by the browser tests, installed from the lock file.
+WEB_DEPS := web/node_modules/.package-lock.json
+$(WEB_DEPS): web/package.json web/package-lock.json
+	cd web && npm ci --no-audit --no-fund -q
+	touch $@
+
+web-deps: $(WEB_DEPS)
 
 # Solver (dam break, per pass), heat pass, and snapshot codec (bytes/particle, encode/decode time).
 # BENCH_OUT names the solver JSON; the others are written beside it.
