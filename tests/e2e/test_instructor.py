@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 
-from conftest import wait_for
+from e2e_support import wait_for
 
 
 def test_instructor_sees_the_student_session(browser, live_service, artifacts):

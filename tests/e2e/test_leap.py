@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from conftest import open_student, stats, wait_for, _server_support
+from e2e_support import open_student, stats, wait_for, _server_support
 from fake_leap import FakeLeapService
 
 

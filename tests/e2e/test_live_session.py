@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from conftest import open_student, pixels, stats, wait_for
+from e2e_support import open_student, pixels, stats, wait_for
 
 HIDE_HUD = "#hud { display: none !important; }"
 

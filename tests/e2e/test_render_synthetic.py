@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-from conftest import open_student, pixels, record, stats, wait_for
-from synthetic import plate_frame
+from e2e_support import open_student, pixels, record, stats, wait_for
+from e2e_synthetic import plate_frame
 
 HIDE_HUD = "#hud { display: none !important; }"
 # plate region on screen (800 x 500 viewport, default camera)
