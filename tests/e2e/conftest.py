@@ -24,7 +24,9 @@ def artifacts() -> Path:
     return ARTIFACTS
 
 
-@pytest.fixture(scope="session")
+# Module scope: Playwright's sync API keeps an asyncio loop running in the main thread while it
+# is open, and the server tests that follow the browser tests call asyncio.run().
+@pytest.fixture(scope="module")
 def browser():
     sync_api = pytest.importorskip("playwright.sync_api", reason="Python playwright is not installed "
                                    "(server/requirements-dev.txt)")
