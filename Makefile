@@ -13,7 +13,7 @@ CUDA_PIN := nvidia-cuda-nvcc==13.0.88 nvidia-nvvm==13.0.88 nvidia-cuda-crt==13.0
 CUDA_TOP  := $(VENV)/lib/python3*/site-packages/nvidia/cu13
 FIND_NVCC  = { command -v nvcc || ls $(CURDIR)/$(CUDA_TOP)/bin/nvcc 2>/dev/null | head -n 1; }
 
-.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench clean help browser web-deps
+.PHONY: all venv build build-cuda cuda-toolchain run test test-py test-js bench validate clean help browser web-deps
 
 all: build
 
@@ -21,6 +21,7 @@ help:
 	@echo "make run       build and start the main job (embedded default, 127.0.0.1)"
 	@echo "make test      install what is needed and run every test (compiles the CUDA backend too)"
 	@echo "make bench     benchmarks (BENCH_OUT=path.json)"
+	@echo "make validate  validation study + stability matrix -> validation/out/ (VALIDATE_ARGS=--quick, --case NAME)"
 
 $(STAMP): server/pyproject.toml Makefile
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -87,6 +88,11 @@ bench: build
 	BENCH_OUT=$(BENCH_OUT) $(PY) -m weldsph.bench $(BENCH_ARGS)
 	BENCH_OUT=$(BENCH_OUT) $(PY) -m weldsph.bench.heat
 	$(PY) -m weldsph.bench.codec --json $(dir $(BENCH_OUT))codec.json
+
+# Validation study: error against run time for every reference case (several spacings and time
+# steps, every backend present) and the stability matrix; report.md, results.json, PNGs.
+validate: build
+	$(PY) -m weldsph.validation $(VALIDATE_ARGS)
 
 clean:
 	rm -rf build $(VENV)

@@ -1,0 +1,329 @@
+"""Validation cases: each runs one configuration (particle spacing x time-step setting x backend)
+and returns its error norms against a reference, with the wall time of the simulation.
+
+A case is a `Case`: its spacings and settings for the full and the quick study, and `run(spacing,
+setting, backend)` returning {"errors": {norm: value}, "particles": n, "wall_s": s, ...}. The
+first norm is the one the convergence order and the plot use."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..solver import Body, Domain, FluidMaterial, Scene, Simulation, SolverSettings
+from . import references as ref
+from .scenes import bar_bodies, const_library, heat_scene
+
+
+@dataclass
+class Case:
+    name: str
+    title: str
+    reference: str
+    norms: tuple[str, ...]                      # first: the primary norm
+    spacings: tuple[float, ...]
+    quick_spacings: tuple[float, ...]
+    settings: tuple[tuple[str, dict], ...]      # (label, parameters) = one curve each
+    run: Callable[..., dict]
+    quick_settings: tuple[tuple[str, dict], ...] | None = None
+    converged_reference: bool = False           # errors against the finest run of the sweep
+    notes: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def plan(self, quick: bool):
+        return (self.quick_spacings if quick else self.spacings,
+                (self.quick_settings or self.settings) if quick else self.settings)
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def _threads(backend):
+    return 1 if backend == "cpu" else None
+
+
+def _fit(length, s, even=False):
+    """`length` rounded to a whole number of spacings (an even number where the body is centred),
+    so that every resolution fills the same solid without a gap or an offset."""
+    n = max(1, round(length / s))
+    if even and n % 2:
+        n += 1
+    return n * s
+
+
+# ---- hydrostatic column -----------------------------------------------------------------
+def run_hydrostatic(spacing, setting, backend, quick=False):
+    s = spacing
+    depth = 0.3
+    settle = 0.5 if quick else 1.0
+    scene = Scene.hydrostatic_column(spacing=s, depth=depth, width=12 * s, thickness=6 * s,
+                                     method=setting["method"], cfl=setting["cfl"], dt_max=setting["dt_max"])
+    sim = Simulation(scene, backend=backend, threads=_threads(backend))
+
+    def go():
+        sim.advance(settle)
+        fluid = sim.get("kind") == 0
+        p_mean = np.zeros(int(fluid.sum()))
+        for _ in range(10):
+            sim.step(1)
+            p_mean += sim.get("pressure")[fluid] / 10
+        return fluid, p_mean
+    (fluid, p_mean), wall = _timed(go)
+    x = sim.get("position")[fluid]
+    rho = sim.get("density")[fluid]
+    surface = x[:, 2].max() + 0.5 * s
+    d = surface - x[:, 2]
+    interior = (d > 4 * s) & (x[:, 0] > 2 * s) & (x[:, 0] < 10 * s) & (x[:, 1] > 2 * s) & \
+               (x[:, 1] < 4 * s) & (x[:, 2] > 2 * s)
+    p_ref = ref.hydrostatic_pressure(d[interior])
+    scale = ref.hydrostatic_pressure(depth)
+    err = (p_mean[interior] - p_ref) / scale
+    return {"errors": {"p_L2_rel": float(np.sqrt(np.mean(err ** 2))), "p_Linf_rel": float(np.abs(err).max()),
+                       "density_err_mean": float(np.abs(rho[d > 4 * s] - 1000.0).mean() / 1000.0)},
+            "particles": sim.count, "steps": sim.steps, "wall_s": wall}
+
+
+# ---- dam break against Martin & Moyce 1952 -------------------------------------------------
+def run_dam_break(spacing, setting, backend, quick=False):
+    a = 0.1                                   # square column a x a
+    s = spacing
+    T_end = 2.2 if quick else 3.0
+    scale = math.sqrt(2.0 * ref.G / a)
+    scene = Scene.dam_break(spacing=s, method=setting["method"], tank=(5 * a, 6 * s, 2 * a),
+                            column=(a, None, a), cfl=setting["cfl"], dt_max=setting["dt_max"])
+    sim = Simulation(scene, backend=backend, threads=_threads(backend))
+    tab = ref.MARTIN_MOYCE_1952_SQUARE
+    Ts = tab[(tab[:, 0] > 0) & (tab[:, 0] <= T_end + 1e-9), 0]
+    fluid = sim.get("kind") == 0
+    Z = []
+
+    def go():
+        for T in Ts:
+            sim.advance(T / scale - sim.time)
+            Z.append((sim.get("position")[fluid][:, 0].max() + 0.5 * s) / a)
+    _, wall = _timed(go)
+    err = np.asarray(Z) - ref.martin_moyce_front(Ts)
+    return {"errors": {"Z_mean_abs": float(np.abs(err).mean()), "Z_max_abs": float(np.abs(err).max())},
+            "particles": sim.count, "steps": sim.steps, "wall_s": wall,
+            "series": {"T": Ts.tolist(), "Z": [float(z) for z in Z]}}
+
+
+# ---- 1-D conduction: two half-spaces (erfc) --------------------------------------------------
+def run_erfc(spacing, setting, backend, quick=False):
+    s = spacing
+    L, W = _fit(0.04, s), 4 * s
+    th = {"library": const_library(), "material": "const_solid", "heat_safety": setting["heat_safety"],
+          "bodies": {"left": {"temperature": 400.0}, "right": {"temperature": 300.0}}}
+    scene = heat_scene(bar_bodies("boundary", L, W, s), s, th, [-L - 4 * s, -4 * s, -4 * s],
+                       [L + 2 * s, W + 2 * s, W + 2 * s], dt_max=1.0)
+    sim = Simulation(scene, backend=backend, threads=_threads(backend))
+    e0 = sim.energy()
+    t_end = 6.5
+    _, wall = _timed(lambda: sim.advance(t_end))
+    bar = sim.get("thermal_flags") & 1 == 1
+    x, T = sim.get("position")[bar], sim.get("temperature")[bar]
+    err = T - ref.erfc_two_half_spaces(x[:, 0], t_end, 400.0, 300.0)
+    return {"errors": {"T_L2_K": float(np.sqrt(np.mean(err ** 2))), "T_Linf_K": float(np.abs(err).max()),
+                       "energy_drift_rel": abs(sim.energy() - e0) / abs(e0)},
+            "particles": sim.count, "steps": int(sim.thermal_stats()["heat_steps"]), "wall_s": wall}
+
+
+# ---- Stefan melting (Neumann) -------------------------------------------------------------
+def run_stefan(spacing, setting, backend, quick=False):
+    s, L, W = spacing, _fit(0.03, spacing), 4 * spacing
+    T_m, T_hot = ref.MELT["solidus"], 1200.0
+    t_end = 8.0 if quick else 16.0
+    bodies = [Body.box("boundary", [-3 * s, 0, 0], [0, W, W], s, name="heater"),
+              Body.box("boundary", [0, 0, 0], [L, W, W], s, name="bar")]
+    th = {"library": const_library(), "material": "const_melt", "heat_safety": setting["heat_safety"],
+          "bodies": {"heater": {"temperature": T_hot, "fixed_temperature": True}, "bar": {"temperature": T_m}}}
+    sim = Simulation(heat_scene(bodies, s, th, [-6 * s, -4 * s, -4 * s], [L + 2 * s, W + 2 * s, W + 2 * s],
+                                dt_max=1.0), backend=backend, threads=_threads(backend))
+    bar = np.zeros(sim.count, bool)
+    bar[sim.body_slices["bar"]] = True
+    _, wall = _timed(lambda: sim.advance(t_end))
+    f, x, T = sim.get("liquid_fraction")[bar], sim.get("position")[bar], sim.get("temperature")[bar]
+    columns = round((W / s) ** 2)
+    front = s * f.sum() / columns + 0.5 * s          # melted volume / cross-section, from the held plane
+    exact = ref.neumann_front(t_end, T_hot)
+    lam = ref.neumann_lambda(ref.CP * (T_hot - T_m) / ref.MELT["latent_heat"])
+    xr = x[:, 0] + 0.5 * s
+    liquid = xr < 0.8 * exact
+    T_ref = T_hot - (T_hot - T_m) * np.vectorize(math.erf)(xr[liquid] / (2 * math.sqrt(ref.ALPHA * t_end))) / math.erf(lam)
+    return {"errors": {"front_rel": abs(front - exact) / exact,
+                       "liquid_T_L2_K": float(np.sqrt(np.mean((T[liquid] - T_ref) ** 2))) if liquid.any() else float("nan")},
+            "particles": sim.count, "steps": int(sim.thermal_stats()["heat_steps"]), "wall_s": wall,
+            "front_m": front, "front_ref_m": exact}
+
+
+# ---- moving source: Rosenthal on a thick plate ---------------------------------------------
+def run_rosenthal(spacing, setting, backend, quick=False):
+    from ..welding.goldak import GoldakParams
+    s = spacing
+    Lx, Wy, Hz = _fit(0.045, s), _fit(0.024, s, even=True), _fit(0.012, s)
+    plate = Body.box("boundary", [0, -Wy / 2, -Hz], [Lx, Wy / 2, 0], s, name="plate")
+    th = {"library": const_library(), "material": "const_solid", "arc": True, "temperature": 300.0,
+          "heat_safety": setting["heat_safety"]}
+    sim = Simulation(heat_scene([plate], s, th, [-3 * s, -Wy / 2 - 3 * s, -Hz - 3 * s],
+                                [Lx + 2 * s, Wy / 2 + 2 * s, 0.01], dt_max=1.0), backend=backend,
+                     threads=_threads(backend))
+    Q, v = 300.0, 5e-3
+    sim.set_process(current=100.0, voltage=10.0, efficiency=0.3,
+                    goldak=GoldakParams(a=1.5e-3, b=1.5e-3, c_f=1.5e-3, c_r=1.5e-3, f_f=1.0, f_r=1.0))
+    x_start, duration, dt = 0.005, 6.0, setting["torch_dt"]
+
+    def go():
+        for k in range(int(round(duration / dt))):
+            sim.set_torch([x_start + v * (k + 0.5) * dt, 0.0, 0.003], [0, 0, -1], True, travel=[1, 0, 0])
+            sim.advance(dt)
+    _, wall = _timed(go)
+    st = sim.thermal_stats()
+    o = np.array([st["arc_origin_x"], st["arc_origin_y"], st["arc_origin_z"]])
+    x = sim.get("position").astype(np.float64)[sim.body_slices["plate"]]
+    T = sim.get("temperature").astype(np.float64)[sim.body_slices["plate"]]
+    o[0] -= 0.5 * v * dt
+    r = x - o
+    R = np.linalg.norm(r, axis=1)
+    far = (R >= 4e-3) & (R <= 10e-3) & (r[:, 0] <= 2e-3) & (x[:, 0] > 0.01)
+    rise = ref.rosenthal_thick_plate(r[far, 0], r[far, 1], r[far, 2], Q, v, 300.0, thickness=Hz, width=Wy) - 300.0
+    err = (T[far] - 300.0 - rise) / rise
+    return {"errors": {"T_rise_L2_rel": float(np.sqrt(np.mean(err ** 2))), "T_rise_Linf_rel": float(np.abs(err).max())},
+            "particles": sim.count, "steps": int(st["heat_steps"]), "wall_s": wall}
+
+
+# ---- arc energy balance --------------------------------------------------------------------
+def run_arc_energy(spacing, setting, backend, quick=False):
+    s = spacing
+    size = (0.024, 0.012, 0.008)
+    bodies = [Body.box("fluid", [0, 0, 0], list(size), s, name="block")]
+    th = {"material": "mild_steel", "arc": True, "heat_safety": setting["heat_safety"]}
+    scene = heat_scene(bodies, s, th, [-2 * s] * 3, [size[0] + 2 * s, size[1] + 2 * s, size[2] + 0.01], dt_max=0.01)
+    sim = Simulation(scene, backend=backend, threads=_threads(backend))
+    sim.set_process(current=180.0, voltage=22.0, efficiency=0.8)
+    q = 180.0 * 22.0 * 0.8
+    e0 = sim.energy()
+    dt, v = 0.01, 0.01
+    duration = 0.5 if quick else 1.5
+
+    def go():
+        for k in range(int(round(duration / dt))):
+            sim.set_torch([0.004 + v * k * dt, 0.006, 0.011], [0, 0, -1], True)
+            sim.advance(dt)
+    _, wall = _timed(go)
+    nominal = q * duration
+    return {"errors": {"enthalpy_vs_nominal_rel": abs(sim.energy() - e0 - nominal) / nominal,
+                       "absorbed_vs_nominal_rel": abs(sim.arc_energy_absorbed() - nominal) / nominal},
+            "particles": sim.count, "steps": sim.steps, "wall_s": wall,
+            "liquid_particles": int(np.count_nonzero(sim.get("phase") == 2))}
+
+
+# ---- filler mass balance -------------------------------------------------------------------
+def run_filler(spacing, setting, backend, quick=False):
+    from ..welding.filler import FillerEmitter
+    from ..welding.materials import get_material
+    from ..welding.process import preset
+    S = spacing
+    steel = get_material("mild_steel")
+    process = preset("GMAW", wire_feed_speed=0.1, wire_diameter=1.0e-3)
+    arc_time = 0.05 if quick else 0.1
+    emitter = FillerEmitter(process, steel, S)
+    need = math.ceil(emitter.rate * arc_time) + 10
+    solver = SolverSettings(spacing=S, viscosity="artificial", max_velocity=1.0, dt_max=setting["dt_max"])
+    lo, hi = np.zeros(3), np.array([20 * S, 12 * S, 16 * S])
+    bodies = [Body.box("fluid", [0, 0, 0], [20 * S, 12 * S, 2 * S], S, name="pool"),
+              Body.box_walls(lo, hi, S, 2, open_top=True, name="tank")]
+    n = sum(len(b) for b in bodies)
+    scene = Scene(solver, Domain.box(lo - 3 * S, hi + 3 * S), FluidMaterial(rest_density=steel.density), bodies,
+                  capacity=n + need, sections={"pool": {"filler_emission": True}})
+    sim = Simulation(scene, backend, threads=_threads(backend))
+    n0 = sim.count
+    tip = np.array([10 * S, 6 * S, 12 * S])
+
+    def go():
+        while sim.time < arc_time - 1e-12:
+            t0 = sim.time
+            sim.step(1)
+            batch = emitter.emit(t0, sim.time, tip, (0.0, 0.0, -1.0))
+            if len(batch):
+                sim.emit(batch.positions, batch.velocities)
+        sim.step(1)
+    _, wall = _timed(go)
+    added = (sim.count + sim.dropped - n0) * sim.stats()["particle_mass"]
+    expected = steel.density * process.wire_volume_rate * emitter.arc_time
+    return {"errors": {"mass_rel": abs(added / expected - 1.0)}, "particles": sim.count, "steps": sim.steps,
+            "wall_s": wall, "emitted": int(sim.emitted)}
+
+
+# ---- welding bead against its converged fine-resolution run ---------------------------------
+def run_bead(spacing, setting, backend, quick=False):
+    """A short bead on a mild-steel plate (real temperature-dependent tables, melting; the plate
+    conducts but does not flow): peak temperature and melt-pool length at the end."""
+    from ..welding.goldak import GoldakParams
+    s = spacing
+    Lx, Wy, Hz = _fit(0.02, s), _fit(0.01, s, even=True), _fit(0.004, s)
+    plate = Body.box("boundary", [0, -Wy / 2, -Hz], [Lx, Wy / 2, 0], s, name="plate")
+    th = {"material": "mild_steel", "arc": True, "temperature": 293.15, "heat_safety": setting["heat_safety"],
+          "boiling_cap": True}
+    sim = Simulation(heat_scene([plate], s, th, [-3 * s, -Wy / 2 - 3 * s, -Hz - 3 * s],
+                                [Lx + 2 * s, Wy / 2 + 2 * s, 0.01], dt_max=1.0), backend=backend,
+                     threads=_threads(backend))
+    sim.set_process(current=100.0, voltage=15.0, efficiency=0.8,
+                    goldak=GoldakParams(a=2e-3, b=1.5e-3, c_f=2e-3, c_r=4e-3, f_f=0.6, f_r=1.4))
+    v, dt = 8e-3, 0.02
+    duration = 0.6 if quick else 1.2
+
+    def go():
+        for k in range(int(round(duration / dt))):
+            sim.set_torch([0.004 + v * (k + 0.5) * dt, 0.0, 0.003], [0, 0, -1], True, travel=[1, 0, 0])
+            sim.advance(dt)
+    _, wall = _timed(go)
+    sl = sim.body_slices["plate"]
+    x = sim.get("position")[sl]
+    T = sim.get("temperature")[sl]
+    f = sim.get("liquid_fraction")[sl]
+    liq = f > 0.5
+    length = float(x[liq, 0].max() - x[liq, 0].min() + s) if liq.any() else 0.0
+    return {"values": {"peak_T_K": float(T.max()), "pool_length_m": length},
+            "particles": sim.count, "steps": int(sim.thermal_stats()["heat_steps"]), "wall_s": wall}
+
+
+_CFL = (("cfl 0.4", {"cfl": 0.4, "dt_max": 5e-3}), ("cfl 0.2, dt_max 2 ms", {"cfl": 0.2, "dt_max": 2e-3}))
+_FLUID_SETTINGS = tuple((f"{m.upper()} {lab}", dict(p, method=m)) for m in ("dfsph", "wcsph") for lab, p in _CFL)
+_HEAT = (("heat_safety 0.5", {"heat_safety": 0.5}), ("heat_safety 0.2", {"heat_safety": 0.2}))
+
+CASES = {c.name: c for c in [
+    Case("hydrostatic", "Hydrostatic column (pressure profile)", "p = rho0 g d (interior, 10-step mean)",
+         ("p_L2_rel", "p_Linf_rel", "density_err_mean"), (0.04, 0.03, 0.02, 0.015), (0.04, 0.03, 0.025),
+         _FLUID_SETTINGS, run_hydrostatic),
+    Case("dam_break", "Dam break (surge front)", "Martin & Moyce 1952, square column: Z = x/a vs T = t sqrt(2g/a)",
+         ("Z_mean_abs", "Z_max_abs"), (0.0125, 0.01, 0.0075, 0.005), (0.0125, 0.01, 0.008),
+         _FLUID_SETTINGS, run_dam_break,
+         quick_settings=(("DFSPH cfl 0.4", {"method": "dfsph", "cfl": 0.4, "dt_max": 5e-3}),
+                         ("WCSPH cfl 0.4", {"method": "wcsph", "cfl": 0.4, "dt_max": 5e-3}))),
+    Case("erfc", "1-D conduction (two half-spaces)", "T = 350 - 50 erf(x / 2 sqrt(alpha t)), t = 6.5 s",
+         ("T_L2_K", "T_Linf_K", "energy_drift_rel"), (2e-3, 1.5e-3, 1e-3, 0.75e-3), (2e-3, 1.5e-3, 1e-3),
+         _HEAT, run_erfc),
+    Case("stefan", "Stefan melting (one-phase Neumann)", "X(t) = 2 lambda sqrt(alpha t), St = cp (T_hot - T_m) / L",
+         ("front_rel", "liquid_T_L2_K"), (2e-3, 1.5e-3, 1e-3, 0.75e-3), (2e-3, 1.5e-3, 1e-3), _HEAT, run_stefan),
+    Case("rosenthal", "Moving heat source on a thick plate", "Rosenthal quasi-steady, images in bottom and sides, 4..10 mm from the source",
+         ("T_rise_L2_rel", "T_rise_Linf_rel"), (2e-3, 1.5e-3, 1e-3), (3e-3, 2.5e-3, 2e-3),
+         (("torch dt 20 ms", {"torch_dt": 0.02, "heat_safety": 0.5}), ("torch dt 5 ms", {"torch_dt": 0.005, "heat_safety": 0.5})),
+         run_rosenthal, notes="Time-step setting: the interval at which the torch moves (and heat is flushed)."),
+    Case("arc_energy", "Arc energy balance (insulated block)", "enthalpy gained = eta U I t",
+         ("enthalpy_vs_nominal_rel", "absorbed_vs_nominal_rel"), (1.5e-3, 1.25e-3, 1e-3), (2e-3, 1.75e-3, 1.5e-3),
+         _HEAT, run_arc_energy),
+    Case("filler", "Filler mass balance", "m = rho pi d^2/4 WFS t_arc", ("mass_rel",),
+         (1e-3, 0.75e-3, 0.5e-3), (1e-3, 0.85e-3, 0.75e-3),
+         (("dt_max 1 ms", {"dt_max": 1e-3}), ("dt_max 0.25 ms", {"dt_max": 2.5e-4})), run_filler),
+    Case("bead", "Welding bead (peak T, melt-pool length)", "converged run at the finest spacing of the sweep",
+         ("peak_T_rel", "pool_length_rel"), (1e-3, 0.75e-3, 0.6e-3, 0.5e-3), (1.5e-3, 1.25e-3, 1e-3, 0.75e-3),
+         _HEAT, run_bead, converged_reference=True,
+         notes="The finest spacing is the reference; it is not itself scored."),
+]}

@@ -1,0 +1,106 @@
+"""Writes the study's results: results.json, report.md and one log-log PNG per case (error of the
+primary norm against run time, one curve per backend / setting)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+
+def _f(v, digits=3):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, (int, float)):
+        if isinstance(v, float) and not math.isfinite(v):
+            return str(v)
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def plot_case(case: dict, path: Path) -> Path | None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    norm = case["norms"][0]
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    curves = 0
+    groups = {}
+    for r in case["rows"]:
+        e = (r.get("errors") or {}).get(norm)
+        if e is None or not (e > 0) or not r.get("wall_s"):
+            continue
+        groups.setdefault(f"{r['backend']} / {r['setting']}", []).append((r["wall_s"], e, r["spacing"]))
+    for label, pts in groups.items():
+        pts.sort()
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+        for w, e, s in pts:
+            ax.annotate(f"{s * 1e3:g} mm", (w, e), fontsize=7, textcoords="offset points", xytext=(3, 3))
+        curves += 1
+    ax.set_xlabel("run time [s]")
+    ax.set_ylabel(norm)
+    ax.set_title(case["title"], fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    if curves:
+        ax.legend(fontsize=7)
+    else:
+        ax.text(0.5, 0.5, "no positive errors to plot", transform=ax.transAxes, ha="center")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_report(results: dict, out: Path) -> dict:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(results, indent=1, default=float))
+    lines = [f"# weldsph validation report{' (quick)' if results['quick'] else ''}", "",
+             f"{results['started']}, host {results['host']}, backends {', '.join(results['backends'])}, "
+             f"total wall time {results['wall_s']:.1f} s. Run time = wall time of the simulation part of each run "
+             "(CPU runs on one thread). Order p: least-squares slope of log(error) vs log(spacing).", ""]
+    pngs = []
+    for case in results["cases"]:
+        png = plot_case(case, out / f"{case['name']}.png")
+        pngs.append(png.name)
+        norms = case["norms"]
+        lines += [f"## {case['title']} (`{case['name']}`)", "", f"Reference: {case['reference']}.", ""]
+        if case.get("notes"):
+            lines += [case["notes"], ""]
+        lines += ["| backend | setting | spacing [mm] | particles | steps | run time [s] | " + " | ".join(norms) + " | outcome |",
+                  "| --- | --- | ---: | ---: | ---: | ---: | " + " | ".join("---:" for _ in norms) + " | --- |"]
+        for r in case["rows"]:
+            errs = r.get("errors") or {}
+            cells = [_f(errs.get(n)) for n in norms]
+            if r.get("reference_run"):
+                cells = ["(reference: " + ", ".join(f"{k} {_f(v, 5)}" for k, v in r["values"].items()) + ")"] + [""] * (len(norms) - 1)
+            outcome = r.get("outcome", "")
+            if r.get("reason"):
+                outcome += ": " + r["reason"][:120]
+            lines.append(f"| {r['backend']} | {r['setting']} | {r['spacing'] * 1e3:g} | {_f(r.get('particles'))} | "
+                         f"{_f(r.get('steps'))} | {_f(r.get('wall_s'))} | " + " | ".join(cells) + f" | {outcome} |")
+        lines += ["", "Observed order of convergence:", "",
+                  "| curve | " + " | ".join(norms) + " |", "| --- | " + " | ".join("---:" for _ in norms) + " |"]
+        for curve, orders in case["orders"].items():
+            lines.append(f"| {curve} | " + " | ".join(_f(orders.get(n), 2) for n in norms) + " |")
+        lines += ["", f"![{case['name']}]({case['name']}.png)", ""]
+    if results["stability"]:
+        lines += ["## Stability matrix", "",
+                  "Each case runs in its own process. Density error: max (rho / rho0 - 1) over fluid particles "
+                  "(sampled); energy drift: heat cases the energy audit's balance (enthalpy - start - arc + losses "
+                  "+ vapour) / max(start enthalpy, arc energy), fluid cases the change of kinetic + potential energy "
+                  "over its initial value above the domain floor (negative = dissipated).", "",
+                  "| case | backend | outcome | max density error | energy drift | max speed [m/s] | smallest dt [s] | steps | sim time [s] | wall [s] |",
+                  "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+        for r in results["stability"]:
+            outcome = r.get("outcome", "?")
+            if r.get("reason"):
+                outcome += ": " + r["reason"].replace("|", "/")[:160]
+            lines.append(f"| {r['name']} | {r['backend']} | {outcome} | {_f(r.get('max_density_error'))} | "
+                         f"{_f(r.get('energy_drift'))} | {_f(r.get('max_speed'))} | {_f(r.get('min_dt'))} | "
+                         f"{_f(r.get('steps'))} | {_f(r.get('time'))} | {_f(r.get('wall_s'))} |")
+        lines.append("")
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    return {"report": str(out / "report.md"), "json": str(out / "results.json"), "plots": pngs}

@@ -1,0 +1,98 @@
+"""Runs the validation cases (spacing sweep x time-step settings x backends) and the stability
+matrix, collecting one results dict for the report."""
+
+from __future__ import annotations
+
+import platform
+import time
+import traceback
+
+from ..solver import SolverError, available_backends
+from . import cases as case_mod
+from . import stability
+from .references import observed_order
+
+
+def _score_converged(rows: list[dict]) -> None:
+    """Bead: errors against the finest spacing of the same setting and backend."""
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["backend"], r["setting"]), []).append(r)
+    for grp in groups.values():
+        ok = [r for r in grp if "values" in r]
+        if not ok:
+            continue
+        fine = min(ok, key=lambda r: r["spacing"])
+        for r in ok:
+            r["reference_run"] = r is fine
+            if r is fine:
+                r["errors"] = {}
+                continue
+            r["errors"] = {f"{k.rsplit('_', 1)[0]}_rel": abs(r["values"][k] - fine["values"][k]) / abs(fine["values"][k])
+                           if fine["values"][k] else float("nan") for k in r["values"]}
+
+
+def run_case(case, backends, quick, bar=None) -> dict:
+    spacings, settings = case.plan(quick)
+    rows = []
+    for backend in backends:
+        for label, params in settings:
+            for s in spacings:
+                if bar is not None:
+                    bar.set_postfix_str(f"{case.name} {backend} {label} h={s * 1e3:g} mm")
+                row = {"backend": backend, "setting": label, "spacing": s}
+                try:
+                    row.update(case.run(s, params, backend, quick=quick))
+                    row["outcome"] = "finished"
+                except SolverError as exc:
+                    row.update(outcome="stopped", reason=str(exc), errors={})
+                except Exception as exc:   # a broken case is reported, the study goes on
+                    row.update(outcome="failed", reason=f"{type(exc).__name__}: {exc}",
+                               trace=traceback.format_exc(limit=3), errors={})
+                rows.append(row)
+                if bar is not None:
+                    bar.update(1)
+    if case.converged_reference:
+        _score_converged(rows)
+    orders = {}
+    for backend in backends:
+        for label, _ in settings:
+            sel = [r for r in rows if r["backend"] == backend and r["setting"] == label and r.get("errors")]
+            orders[f"{backend} / {label}"] = {
+                norm: observed_order([r["spacing"] for r in sel], [r["errors"].get(norm, float("nan")) for r in sel])
+                for norm in case.norms}
+    return {"name": case.name, "title": case.title, "reference": case.reference, "norms": list(case.norms),
+            "notes": case.notes, "rows": rows, "orders": orders}
+
+
+def run_study(case_names, backends, quick, stability_names, progress=True) -> dict:
+    from tqdm import tqdm
+    total = sum(len(b) for b in [[0]]) * 0
+    for n in case_names:
+        sp, st = case_mod.CASES[n].plan(quick)
+        total += len(sp) * len(st) * len(backends)
+    total += len(stability_names) * len(backends)
+    t0 = time.perf_counter()
+    out = {"quick": quick, "backends": backends, "host": platform.node(), "python": platform.python_version(),
+           "started": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "cases": [], "stability": []}
+    with tqdm(total=total, unit="run", desc="validation", disable=not progress) as bar:
+        for n in case_names:
+            out["cases"].append(run_case(case_mod.CASES[n], backends, quick, bar))
+        for backend in backends:
+            for n in stability_names:
+                bar.set_postfix_str(f"stability {n} {backend}")
+                r = stability.run_in_subprocess(n, backend, quick)
+                r.update(name=n, backend=backend)
+                out["stability"].append(r)
+                bar.update(1)
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def resolve_backends(choice: str) -> list[str]:
+    present = available_backends()
+    if choice == "all":
+        return present
+    if choice not in present:
+        raise SystemExit(f"backend {choice!r} is not present here (present: {', '.join(present)})")
+    return [choice]
