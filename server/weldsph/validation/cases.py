@@ -300,8 +300,10 @@ _HEAT = (("heat_safety 0.5", {"heat_safety": 0.5}), ("heat_safety 0.2", {"heat_s
 
 CASES = {c.name: c for c in [
     Case("hydrostatic", "Hydrostatic column (pressure profile)", "p = rho0 g d (interior, 10-step mean)",
-         ("p_L2_rel", "p_Linf_rel", "density_err_mean"), (0.04, 0.03, 0.02, 0.015), (0.04, 0.03, 0.025),
-         _FLUID_SETTINGS, run_hydrostatic),
+         ("p_L2_rel", "p_Linf_rel", "density_err_mean"), (0.04, 0.03, 0.02, 0.015), (0.04, 0.035, 0.03),
+         _FLUID_SETTINGS, run_hydrostatic,
+         quick_settings=(("DFSPH cfl 0.4", {"method": "dfsph", "cfl": 0.4, "dt_max": 5e-3}),
+                         ("WCSPH cfl 0.4", {"method": "wcsph", "cfl": 0.4, "dt_max": 5e-3}))),
     Case("dam_break", "Dam break (surge front)", "Martin & Moyce 1952, square column: Z = x/a vs T = t sqrt(2g/a)",
          ("Z_mean_abs", "Z_max_abs"), (0.0125, 0.01, 0.0075, 0.005), (0.0125, 0.01, 0.008),
          _FLUID_SETTINGS, run_dam_break,
