@@ -48,6 +48,15 @@ class Probe:
         z = s.get("position")[fluid][:, 2].astype(np.float64)
         return float(np.sum(m * (0.5 * np.einsum("ij,ij->i", v, v) + G * z)))
 
+    def judge(self, outcome, reason):
+        """A run that finishes with speeds far beyond the scene's expected largest speed has not
+        blown up to NaN, but is not a stable result either: say so."""
+        expected = self.sim.scene.max_velocity()
+        if outcome == "finished" and self.max_speed > max(5.0 * expected, 0.5):
+            return "finished, unphysical", (f"max speed {self.max_speed:.3g} m/s > 5 x the expected "
+                                            f"{expected:.3g} m/s")
+        return outcome, reason
+
     def drift(self, e_scale=None):
         """Energy drift: heat: the audit's balance / max(start enthalpy, arc energy); fluid:
         change of kinetic + potential energy / its initial value above the domain floor."""
@@ -101,6 +110,7 @@ class Probe:
             outcome, reason = "stopped", str(exc)
         wall = time.perf_counter() - t0
         drift = self.drift(e_scale)
+        outcome, reason = self.judge(outcome, reason)
         return {"outcome": outcome, "reason": reason, "max_density_error": self.max_rho_err,
                 "energy_drift": drift, "energy_kind": self.energy, "max_speed": self.max_speed,
                 "min_dt": self.min_dt if math.isfinite(self.min_dt) else None,
@@ -215,10 +225,14 @@ def _run_weld(r, probe, duration):
     except SolverError as exc:
         outcome, reason = "stopped", str(exc)
     wall = time.perf_counter() - t0
+    outcome, reason = probe.judge(outcome, reason)
     summary = r.summary()
-    drift = probe.drift()
+    # filler brings its own enthalpy (emitted hot): add it to the energy coming in
+    filler_in = (r.emitter.enthalpy * sim.emitted * sim.stats()["particle_mass"]) if r.emitter else 0.0
+    a = sim.energy_audit()
+    drift = (a["balance"] - filler_in - probe.e0) / max(abs(a["enthalpy_start"]), abs(a["arc"]) + abs(filler_in), 1.0)
     return {"outcome": outcome, "reason": reason, "max_density_error": probe.max_rho_err, "energy_drift": drift,
-            "energy_kind": "heat (audit balance; filler enthalpy not in the audit)", "max_speed": probe.max_speed, "min_dt": probe.min_dt, "steps": sim.steps,
+            "energy_kind": "heat (audit balance - filler enthalpy brought in)", "max_speed": probe.max_speed, "min_dt": probe.min_dt, "steps": sim.steps,
             "time": sim.time, "wall_s": wall, "particles": sim.count, "pierced": summary.get("pierced")}
 
 
