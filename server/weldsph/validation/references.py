@@ -20,7 +20,9 @@ G = 9.81
 # columns on a rigid horizontal plane", Phil. Trans. R. Soc. Lond. A 244 (882), 312-324: surge
 # front of a square water column (n^2 = height/width = 1, a = 2.25 in), Z = x / a against
 # T = t sqrt(2 g / a). Digitised from their figure as it is commonly reproduced in the SPH and
-# MPS literature (e.g. Koshizuka & Oka 1996); values read to about +-0.05.
+# MPS literature (e.g. Koshizuka & Oka 1996); values read to about +-0.05. (Entered from that
+# reproduction, not re-digitised from the original figure: check against the paper before quoting
+# the dam-break error to better than ~0.05 in Z.)
 MARTIN_MOYCE_1952_SQUARE = np.array([
     # T      Z
     [0.00, 1.00],
