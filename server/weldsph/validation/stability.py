@@ -199,13 +199,50 @@ def case_fast_torch(backend, quick):
     return _arc_block(backend, 180.0, 22.0, 0.1, 0.05 if quick else 0.18)      # 10 x 10 mm/s
 
 
-def case_melt_through(backend, quick):
+class _LinePath:
+    """Torch straight along +x at `speed`, arc on (duck-types the scenario path for WeldRun)."""
+
+    def __init__(self, start, speed, duration=0.1):
+        self.start, self.speed, self.duration = np.asarray(start, float), float(speed), float(duration)
+
+    def pose(self, t):
+        return self.start + np.array([self.speed * t, 0.0, 0.0]), np.array([0.0, 0.0, -1.0])
+
+    def arc_on(self, t):
+        return True
+
+    def velocity(self, t):
+        return np.array([self.speed, 0.0, 0.0])
+
+
+def _weld(backend, current=None, voltage=None, path=None):
+    """The small melt-through weld (flow, melting, filler, held solid), optionally with another
+    arc or torch path."""
     from ..scenarios import load_scenario
     from ..welding.run import WeldRun
     built = load_scenario(Path(__file__).with_name("melt_through_small.toml")).build()
+    if path is not None:
+        built.path = path
     r = WeldRun(built, backend=backend, threads=_threads(backend))
-    p = Probe(r.sim, r.scene.fluid.rest_density, energy="heat", sample_every=10)
+    if current is not None:
+        p = built.process
+        r.sim.set_process(current=current, voltage=voltage, efficiency=p.efficiency, goldak=built.goldak)
+    return r, Probe(r.sim, r.scene.fluid.rest_density, energy="heat", sample_every=10)
+
+
+def case_melt_through(backend, quick):
+    r, p = _weld(backend)
     return _run_weld(r, p, 0.3 if quick else 1.5)
+
+
+def case_weld_high_current(backend, quick):
+    r, p = _weld(backend, current=1500.0, voltage=45.0)              # 54 kW (GMAW runs at <= ~400 A)
+    return _run_weld(r, p, 0.1 if quick else 0.4)
+
+
+def case_weld_fast_torch(backend, quick):
+    r, p = _weld(backend, path=_LinePath([0.001, 0.0, 0.006], 0.1))   # 100 mm/s: 10 x 10 mm/s
+    return _run_weld(r, p, 0.05 if quick else 0.1)
 
 
 def _run_weld(r, probe, duration):
@@ -276,8 +313,10 @@ CASES = {
     "aluminium_finest_spacing": case_aluminium_fine,
     "contact_jump_2000K": case_contact_jump,
     "arc_current_1500A": case_high_current,
+    "weld_arc_current_1500A": case_weld_high_current,
     "melt_through": case_melt_through,
     "torch_10x_travel": case_fast_torch,
+    "weld_torch_10x_travel": case_weld_fast_torch,
     "sparse_droplets": case_sparse_droplets,
     "dt_near_limit_cfl1": case_dt_near_limit,
     "dt_above_limit": case_dt_above_limit,
