@@ -6,8 +6,18 @@ import argparse
 import sys
 
 
-# The session `make run` opens: small enough to run in real time on a CPU-only box.
-DEMO_SCENARIO = "dam-break-coarse"
+# The session `make run` opens: a weld where a GPU steps it, else a scene small enough to run
+# near real time on a CPU-only box ("auto" picks one of the two).
+DEMO_SCENARIO = "auto"
+DEMO_GPU, DEMO_CPU = "bars-coarse", "dam-break-coarse"
+
+
+def _demo_scenario(name: str, backend: str | None) -> str:
+    if name != "auto":
+        return name
+    from weldsph.solver import available_backends
+    gpu = "cuda" in available_backends() and (backend or "auto") in ("auto", "cuda")
+    return DEMO_GPU if gpu else DEMO_CPU
 
 
 def _service_args(p: argparse.ArgumentParser) -> None:
@@ -78,7 +88,8 @@ def cmd_serve(args) -> int:
         app = create_app(settings)
         if args.demo:
             import threading
-            threading.Thread(target=_open_demo, args=(app, settings, args.demo),
+            demo = _demo_scenario(args.demo, args.backend)
+            threading.Thread(target=_open_demo, args=(app, settings, demo),
                              daemon=True).start()
         run_gateway(settings, log_level=args.log_level, app=app)
     finally:
@@ -151,7 +162,8 @@ def build_parser() -> argparse.ArgumentParser:
         if name in ("serve", "run"):
             p.add_argument("--demo", nargs="?", const=DEMO_SCENARIO,
                            default=DEMO_SCENARIO if name == "run" else None, metavar="SCENARIO",
-                           help=f"open a session of SCENARIO ({DEMO_SCENARIO}) once up and "
+                           help=f"open a session of SCENARIO (auto: {DEMO_GPU} with a GPU, "
+                                f"{DEMO_CPU} without) once up and "
                                 "print its links")
     p = sub.add_parser("scenario", help="welding scenarios headless (weldsph.scenarios.runner)")
     ssub = p.add_subparsers(dest="scenario_command", required=True)
