@@ -255,6 +255,49 @@ export const SCHEMA = Object.freeze({
     }
    ]
   },
+  "camera": {
+   "dir": "both",
+   "doc": "The student's view camera, sent when it moves (at most about 10 Hz; the gateway keeps at most 30/s, latest wins). The gateway relays it unchanged to the session's observers, so an instructor can follow the student's view; observers may not send it.",
+   "fields": [
+    {
+     "name": "t_client",
+     "type": "float",
+     "unit": "s",
+     "min": 0,
+     "required": true,
+     "doc": "student's clock when the camera was sampled (performance.now()/1000)"
+    },
+    {
+     "name": "position",
+     "type": "vec3",
+     "unit": "m",
+     "required": true,
+     "doc": "camera (eye) position in scene coordinates"
+    },
+    {
+     "name": "target",
+     "type": "vec3",
+     "unit": "m",
+     "required": true,
+     "doc": "point the camera looks at, in scene coordinates"
+    },
+    {
+     "name": "up",
+     "type": "unit3",
+     "required": true,
+     "doc": "camera up direction, unit vector"
+    },
+    {
+     "name": "fov",
+     "type": "float",
+     "unit": "deg",
+     "min": 1,
+     "max": 179,
+     "required": true,
+     "doc": "vertical field of view"
+    }
+   ]
+  },
   "control": {
    "dir": "c2s",
    "doc": "Session control. Observers may only send op=request_key.",
