@@ -6,6 +6,7 @@
 // A_i = s^2 clamp((missing - dead) / (interior - face - dead), 0, 3), with a dead zone of a
 // quarter of a face's deficit so that the jitter of a moving interior loses nothing: a flat face
 // gets s^2, an edge ~1.7 s^2, a corner ~2.2 s^2, a lone droplet particle 3 s^2.
+// The loss of one substep is limited to what the particle holds above ambient (see below).
 #pragma once
 #include "weldsph/heat/MaterialLookup.h"
 
@@ -38,7 +39,15 @@ struct SurfaceLosses {
     const MaterialHead& H = tables.head[m];
     const float T = temperature[i];
     const float T2 = T * T, A2 = ambient * ambient;
-    const float q = area * (convection * (T - ambient) + radiation * H.emissivity * kStefanBoltzmann * (T2 * T2 - A2 * A2));
+    float q = area * (convection * (T - ambient) + radiation * H.emissivity * kStefanBoltzmann * (T2 * T2 - A2 * A2));
+    // Limiter: an explicit T^4 loss can take more in one substep than the particle holds above
+    // ambient (an arc far above the process range: the enthalpy ran to -inf). Losses only ever
+    // bring a particle to the ambient temperature, never past it.
+    if (dt > 0.0f) {
+      const float above = tables.by_t(m, kColEnthalpy, T) - tables.by_t(m, kColEnthalpy, ambient);
+      const float qmax = fabsf(above) * H.density * volume / dt;
+      q = clampf(q, -qmax, qmax);
+    }
     dhdt[i] -= q / (H.density * volume);
     lost[i] += q * dt;
   }
