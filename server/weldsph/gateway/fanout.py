@@ -23,6 +23,7 @@ class Client:
         self.role = role
         self.frames: collections.deque[tuple[bytes, bool, int]] = collections.deque()
         self.ctrl: collections.deque[bytes] = collections.deque(maxlen=32)
+        self.camera: bytes | None = None   # the student's latest camera (observers; latest wins)
         self.limit = max(1, limit)
         self.wake = asyncio.Event()
         self.needs_key = True          # a new client starts at a key frame
@@ -63,13 +64,24 @@ class Client:
         self.ctrl.append(data)
         self.wake.set()
 
+    def offer_camera(self, data: bytes) -> None:
+        """Replace any camera not yet sent: a slow observer gets the newest view, not a backlog."""
+        self.camera = data
+        self.wake.set()
+
+    async def _send_ctrl(self, ws) -> None:
+        while self.ctrl:
+            await ws.send_bytes(self.ctrl.popleft())
+        if self.camera is not None:
+            data, self.camera = self.camera, None
+            await ws.send_bytes(data)
+
     async def pump(self, ws) -> None:
         """Send queued messages to `ws` until cancelled or the socket fails."""
         while True:
             await self.wake.wait()
             self.wake.clear()
-            while self.ctrl:
-                await ws.send_bytes(self.ctrl.popleft())
+            await self._send_ctrl(ws)
             if self.ending:
                 self.frames.clear()
                 await ws.close(1000, "session ended")
@@ -79,8 +91,7 @@ class Client:
                 await ws.send_bytes(data)
                 self.sent_frames += 1
                 self.sent_bytes += len(data)
-                while self.ctrl:
-                    await ws.send_bytes(self.ctrl.popleft())
+                await self._send_ctrl(ws)
 
 
 class Hub:
@@ -123,6 +134,15 @@ class Hub:
     def broadcast(self, session_id: str, data: bytes) -> None:
         for client in self.clients.get(session_id, ()):
             client.send_ctrl(data)
+
+    def relay_camera(self, session_id: str, data: bytes) -> int:
+        """Hand a student's camera to the session's observers; returns how many got it."""
+        n = 0
+        for client in self.clients.get(session_id, ()):
+            if client.role == "observer":
+                client.offer_camera(data)
+                n += 1
+        return n
 
     def request_key(self, session_id: str) -> None:
         if session_id in self._key_pending:

@@ -12,7 +12,7 @@ import time
 from weldsph.protocol.errors import ProtocolError
 from weldsph.protocol.messages import CLIENT_MAX_BYTES, decode_message, encode_message
 
-__all__ = ["ProtocolError", "decode_client", "error", "welcome", "state", "metrics", "pong",
+__all__ = ["ProtocolError", "decode_client", "error", "welcome", "state", "metrics", "pong", "camera",
            "params_from_wire", "params_to_wire", "CLIENT_MAX_BYTES"]
 
 # protocol name -> service name (welding.process.ProcessParams)
@@ -104,3 +104,11 @@ def metrics(m: dict) -> bytes:
 def pong(seq: int, t_client: float) -> bytes:
     return encode_message({"t": "pong", "seq": seq, "t_client": t_client,
                            "t_server": time.time()})
+
+
+_CAMERA_FIELDS = ("t_client", "position", "target", "up", "fov")
+
+
+def camera(msg) -> bytes:
+    """A student's decoded `camera` message, re-encoded canonically for the observers."""
+    return encode_message({"t": "camera", **{k: msg[k] for k in _CAMERA_FIELDS}})

@@ -1,8 +1,9 @@
 """The session WebSocket: the student steers and watches, observers (instructor) only watch.
 
 Flow (proto/README.md): the client sends `hello` (token here or in ?token=), the gateway answers
-`welcome` + `state` and then streams `snap` frames and `metrics`. A student sends `pose` and
-`control`; an observer may only ask for a key frame. Bad messages get an `error` reply and are
+`welcome` + `state` and then streams `snap` frames and `metrics`. A student sends `pose`,
+`control` and `camera` (relayed to the session's observers, so they can follow the student's
+view); an observer may only ask for a key frame. Bad messages get an `error` reply and are
 dropped; the connection stays open unless authentication failed.
 """
 
@@ -29,7 +30,7 @@ CLOSE_UNAUTHORIZED = 4401
 CLOSE_FORBIDDEN = 4403
 CLOSE_NOT_FOUND = 4404
 # messages per second a client may send, by type (bucket size = one second's worth)
-RATES = {"pose": 240.0, "control": 20.0}
+RATES = {"pose": 240.0, "control": 20.0, "camera": 30.0}
 OTHER_RATE = 50.0
 
 
@@ -193,6 +194,11 @@ async def _handle(gw: Gateway, client: Client, sid: str, role: str, data,
             return
         pose = {"t": msg["t_client"], "tip": msg["tip"], "axis": msg["axis"], "arc": msg["arc"]}
         gw.bus.send_torch(sid, pose, rx=time.time())
+    elif t == "camera":
+        if role != "student":
+            client.send_ctrl(wire.error("forbidden", "observers cannot send a camera", ref_t=t))
+            return
+        gw.hub.relay_camera(sid, wire.camera(msg))   # to observers only; no worker involved
     elif t == "control":
         op = msg["op"]
         if op == "request_key":
