@@ -1,14 +1,17 @@
 // Instructor page: sign in with the instructor token, see every live session (student,
 // scenario, status, real-time factor, molten particles), open one read-only (observer role):
-// the same view as the student's, orbiting freely or following the weld pool.
+// the same view as the student's, orbiting freely, following the weld pool or following the
+// student's own camera (relayed `camera` messages, eased).
 import { SessionView } from '../student/session_view.js';
 import { SessionSocket, sessionUrl } from '../net/session_socket.js';
 import { fetchSessions, sessionFigures } from './session_list.js';
 import { pageConfig } from '../config.js';
+import { followStep } from './camera_follow.js';
 
 const $ = (id) => document.getElementById(id);
 const cfg = pageConfig();
-const state = { token: sessionStorage.getItem('weldsph.instructorToken') ?? '', sessions: [], watching: null, socket: null, metrics: {} };
+const state = { token: sessionStorage.getItem('weldsph.instructorToken') ?? '', sessions: [], watching: null, socket: null, metrics: {},
+  studentCamera: null, shownCamera: null, camerasReceived: 0, lastFrame: null };
 const view = new SessionView($('view'), { pixelRatio: cfg.pixelRatio });
 window.__weldsphInstructor = { state, view };
 
@@ -57,6 +60,8 @@ function watch(s) {
   state.socket?.close();
   state.watching = s.id;
   view.interpolator.reset();
+  state.studentCamera = null;
+  state.shownCamera = null;
   $('watch-panel').hidden = false;
   $('watch-title').textContent = `${s.student} – ${sessionFigures(s).scenario}`;
   state.socket = new SessionSocket({
@@ -65,6 +70,7 @@ function watch(s) {
       onWelcome: (m) => { view.setBox(m.box_lo, m.box_hi, m.spacing); view.interpolator.reset(); },
       onSnapshot: (snap) => view.pushSnapshot(snap),
       onMetrics: (m) => { state.metrics = m; },
+      onCamera: (m) => { state.studentCamera = m; state.camerasReceived++; },
       onStatus: (st) => { $('watch-connection').textContent = st.label(); },
       onError: (m) => { $('watch-connection').textContent = `${m.code}: ${m.message}`; },
     },
@@ -88,12 +94,33 @@ function followPool() {
   view.camera.position.set(view.camera.position.x + dx, view.camera.position.y + dy, view.camera.position.z + dz);
 }
 
+/** The student's camera, eased towards the newest one received; orbiting is off meanwhile. */
+function followStudent(dt) {
+  const on = $('follow-student').checked;
+  view.controls.enabled = !on;
+  if (!on) { state.shownCamera = null; return; }
+  const goal = state.studentCamera;
+  if (!goal) return;
+  const c = view.camera;
+  const current = state.shownCamera ?? { position: c.position.toArray(), target: view.controls.target.toArray(), up: c.up.toArray(), fov: c.fov };
+  const cam = followStep(current, goal, dt);
+  state.shownCamera = cam;
+  c.position.set(...cam.position);
+  view.controls.target.set(...cam.target);
+  c.up.set(...cam.up);
+  if (c.fov !== cam.fov) { c.fov = cam.fov; c.updateProjectionMatrix(); }
+}
+
 function frame() {
+  const t = performance.now() / 1000;
+  const dt = state.lastFrame === null ? 0 : Math.min(t - state.lastFrame, 0.25);
+  state.lastFrame = t;
   followPool();
+  followStudent(dt);
   view.render();
   const m = state.metrics;
   $('watch-figures').textContent = state.watching
-    ? `RTF ${Number.isFinite(m.rtf) ? m.rtf.toFixed(2) : '–'} · particles ${m.particles ?? view.interpolator.latest?.count ?? '–'} · molten ${m.pool_particles ?? '–'} · ${view.fps.toFixed(0)} fps · snapshots ${state.socket?.snapshots ?? 0}`
+    ? `${$('follow-student').checked && !state.studentCamera ? 'waiting for the student\'s camera · ' : ''}RTF ${Number.isFinite(m.rtf) ? m.rtf.toFixed(2) : '–'} · particles ${m.particles ?? view.interpolator.latest?.count ?? '–'} · molten ${m.pool_particles ?? '–'} · ${view.fps.toFixed(0)} fps · snapshots ${state.socket?.snapshots ?? 0}`
     : '';
   requestAnimationFrame(frame);
 }

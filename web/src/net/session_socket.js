@@ -95,6 +95,7 @@ export class SessionSocket {
         break;
       case 'ping': this.send({ t: 'pong', seq: msg.seq, t_client: msg.t_client, t_server: this.now() }); break;
       case 'error': this.handlers.onError?.(msg); break;
+      case 'camera': this.handlers.onCamera?.(msg); break; // the student's view (observers)
       default: break;
     }
   }
@@ -152,6 +153,12 @@ export class SessionSocket {
     if (Number.isFinite(p.workAngleDeg)) msg.work_angle = (p.workAngleDeg * Math.PI) / 180;
     if (Number.isFinite(p.travelAngleDeg)) msg.travel_angle = (p.travelAngleDeg * Math.PI) / 180;
     return this.send(msg);
+  }
+
+  /** The student's view camera (fields of a `camera` message, see student/camera_stream.js). */
+  sendCamera(msg) {
+    if (!this.welcomed || this.role !== 'student') return false;
+    return this.send({ ...msg, t: 'camera' });
   }
 
   control(op, params) {

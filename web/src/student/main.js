@@ -5,6 +5,7 @@ import { SessionView } from './session_view.js';
 import { Hud } from './hud.js';
 import { MouseKeyboardTorch, KEY_HELP } from '../input/mouse_keyboard.js';
 import { PoseStream } from '../input/pose_stream.js';
+import { CameraStream } from './camera_stream.js';
 import { TravelEstimator, techniqueFigures } from '../input/technique.js';
 import { UP } from '../scene_axes.js';
 import { installTestHook } from '../testing/hook.js';
@@ -41,6 +42,13 @@ async function main() {
       if (app.socket?.sendPose({ ...p, source: app.pose?.source ?? 'mouse', workAngleDeg: f?.workAngleDeg, travelAngleDeg: f?.travelAngleDeg })) app.posesSent++;
     },
   });
+  // the view camera, for an instructor following it (10 Hz at most, only when it moved)
+  const cameras = new CameraStream({ rateHz: 10, now, send: (m) => app.socket?.sendCamera(m) ?? false });
+  app.cameras = cameras;
+  const sampleCamera = () => {
+    const c = view.camera, t = view.controls.target;
+    return { position: [c.position.x, c.position.y, c.position.z], target: [t.x, t.y, t.z], up: [c.up.x, c.up.y, c.up.z], fov: c.fov };
+  };
   const onPose = (pose) => {
     app.pose = pose;
     view.setTorch(pose);
@@ -79,7 +87,7 @@ async function main() {
     app.socket = new SessionSocket({
       url: sessionUrl(location, cfg.session, cfg.token), session: cfg.session, token: cfg.token, role: 'student',
       handlers: {
-        onWelcome: (m) => { view.setBox(m.box_lo, m.box_hi, m.spacing); view.interpolator.reset(); app.fitLeap = true; },
+        onWelcome: (m) => { view.setBox(m.box_lo, m.box_hi, m.spacing); view.interpolator.reset(); app.fitLeap = true; cameras.reset(); },
         onSnapshot: (snap) => {
           view.pushSnapshot(snap);
           if (app.fitLeap && app.leap) { // first frame after welcome: the workpiece is known
@@ -108,6 +116,7 @@ async function main() {
     const t = now();
     poses.tick();
     if (!app.renderPaused) view.render(t);
+    cameras.update(sampleCamera());
     if (t - lastHud > 0.2) {
       lastHud = t;
       const tip = view.torch.tip, axis = view.torch.axis;
