@@ -95,3 +95,10 @@ def test_references():
     near, far = ref.rosenthal_thick_plate([-0.004, -0.008], [0, 0], [0, 0], 300.0, 5e-3, 300.0)
     ahead = ref.rosenthal_thick_plate([0.004], [0], [0], 300.0, 5e-3, 300.0)[0]
     assert near > far > 300.0 and near > ahead
+
+
+def test_unknown_case_is_a_clear_error(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "weldsph.validation", "--case", "nope", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "unknown case 'nope'" in p.stderr
+    assert not (tmp_path / "report.md").exists()
