@@ -104,3 +104,29 @@ def test_slow_observer_gets_the_latest_camera_not_a_backlog():
 
     sent = asyncio.run(run())
     assert [decode_message(b)["t_client"] for b in sent] == [4.0]
+
+
+def test_late_observer_starts_with_the_students_latest_camera():
+    async def run():
+        from weldsph.gateway.fanout import Hub
+
+        async def no_key(_session_id):
+            return None
+
+        hub = Hub(no_key)
+        student = Client("s", "student")
+        hub.add(student)
+        hub.relay_camera("s", encode_message(_camera(1.0)))
+        hub.relay_camera("s", encode_message(_camera(2.0)))
+        late, other = Client("s", "observer"), Client("t", "observer")
+        hub.add(late)
+        hub.add(other)
+        latest = decode_message(late.camera)["t_client"] if late.camera else None
+        hub.remove(student)
+        hub.remove(late)
+        return latest, other.camera, hub.last_camera.get("s")
+
+    latest, other_session, after_all_left = asyncio.run(run())
+    assert latest == 2.0                       # the newest view, without waiting for a change
+    assert other_session is None               # never another session's camera
+    assert after_all_left is None              # forgotten when the session's last client leaves

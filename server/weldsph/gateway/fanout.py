@@ -103,10 +103,15 @@ class Hub:
         self._key_pending: set[str] = set()
         self.last_key: dict[str, tuple[bytes, int]] = {}
         self.last_frame: dict[str, int] = {}
+        self.last_camera: dict[str, bytes] = {}      # the student's latest view, for late observers
 
     def add(self, client: Client) -> None:
-        """A new client starts with the latest key frame if no delta followed it, else a fresh one."""
+        """A new client starts with the latest key frame if no delta followed it, else a fresh one;
+        an observer also gets the student's latest camera, so "follow student" works at once."""
         self.clients[client.session_id].add(client)
+        camera = self.last_camera.get(client.session_id)
+        if camera is not None and client.role == "observer":
+            client.offer_camera(camera)
         cached = self.last_key.get(client.session_id)
         if cached is not None and cached[1] == self.last_frame.get(client.session_id):
             client.offer(cached[0], True, cached[1])
@@ -119,6 +124,7 @@ class Hub:
             group.discard(client)
             if not group:
                 self.clients.pop(client.session_id, None)
+                self.last_camera.pop(client.session_id, None)
 
     def publish_frame(self, session_id: str, data: bytes, key: bool, frame_no: int,
                       base: int | None = None) -> None:
@@ -137,6 +143,7 @@ class Hub:
 
     def relay_camera(self, session_id: str, data: bytes) -> int:
         """Hand a student's camera to the session's observers; returns how many got it."""
+        self.last_camera[session_id] = data
         n = 0
         for client in self.clients.get(session_id, ()):
             if client.role == "observer":
