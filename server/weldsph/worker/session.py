@@ -133,13 +133,14 @@ class Session:
                 step_ms = 1000.0 * compute / (n1 - n0)
         frames = [t for t in self._frames_sent if t > now - 2.0]
         fps = (len(frames) - 1) / (frames[-1] - frames[0]) if len(frames) > 2 else None
+        pool_size, max_temperature = self.adapter.heat_figures()
         return {
             "session": self.id, "worker": self.worker_id, "state": self.state,
             "sim_time": self.adapter.time, "wall_time": now - self.wall_started,
             "rtf": rtf if self.state == "running" else 0.0, "step_ms": step_ms,
             "steps_per_s": sps, "steps": self.steps, "dt": self.adapter.dt,
-            "particles": self.adapter.count, "pool_size": self.adapter.pool_size(),
-            "max_temperature": self.adapter.max_temperature(),
+            "particles": self.adapter.count, "pool_size": pool_size,
+            "max_temperature": max_temperature,
             "torch_latency_ms": self.torch.latency_ms(),
             "torch_forwarded": self.adapter.forwards_torch,
             "snapshot_hz": fps, "frame": self.frame_no, "params": dict(self.adapter.params),

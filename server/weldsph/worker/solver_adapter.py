@@ -261,19 +261,14 @@ class SolverAdapter:
         scale = round(SOLVER_TEMPERATURE_UNIT_K / TEMPERATURE_STEP_K)
         return np.minimum(t_solver.astype(np.uint32) * scale, 65535).astype(np.uint16)
 
-    def pool_size(self) -> int | None:
-        """Molten particles (mushy or liquid) of a scene with heat; None without heat."""
+    def heat_figures(self) -> tuple[int | None, float | None]:
+        """(molten particles, hottest particle in K) of a scene with heat, from one device export;
+        (None, None) without heat."""
         if not self.has_heat:
-            return None
-        _, phase = self.sim.export_snapshot_fields()
-        return int(np.count_nonzero(np.asarray(phase) > 0))
-
-    def max_temperature(self) -> float | None:
-        """Hottest particle, K, of a scene with heat; None without heat."""
-        if not self.has_heat:
-            return None
-        t, _ = self.sim.export_snapshot_fields()
-        return float(np.max(t)) * SOLVER_TEMPERATURE_UNIT_K if len(t) else None
+            return None, None
+        t, phase = self.sim.export_snapshot_fields()
+        hottest = float(np.max(t)) * SOLVER_TEMPERATURE_UNIT_K if len(t) else None
+        return int(np.count_nonzero(np.asarray(phase) > 0)), hottest
 
     def timings(self) -> dict:
         try:
